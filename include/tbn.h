@@ -213,9 +213,19 @@ size_t tbn_mikk_scratch_size(const tbn_mesh *mesh);
 /* MikkTSpace tangents (Mikkelsen 2008), equal to what genTangSpaceDefault of
  * the reference mikktspace.c gives for the same triangles: one tangent per
  * triangle corner, so corner_tangents holds index_count tangents (vertex_count
- * when indices is NULL), 4 floats each, in corner order. xyz is the unit
- * tangent, or (0, 0, 0) exactly where the reference leaves it zero (the
- * corner's projected contributions cancel, or all lie along the normal);
+ * when indices is NULL), 4 floats each, in corner order. xyz is the
+ * normalised angle-weighted sum v of the corner's projected derivatives (see
+ * below), a unit vector to float rounding (length within 1e-5 of 1) unless v
+ * is shorter than 2^-63 (about 1.1e-19, where its squared length is no longer
+ * a normal float): contributions that cancel, that all lie along the normal,
+ * or that are themselves subnormal (normals far from unit length, derivatives
+ * that underflow float). Then xyz is what the reference computes:
+ *   - v itself, unnormalised, when every component of v is at most FLT_MIN in
+ *     magnitude: (0, 0, 0) or a subnormal vector;
+ *   - v times 1 / sqrtf(its squared length), that squared length rounded to a
+ *     subnormal float: a length between 0.70 and 1.59;
+ *   - (1, 0, 0) when that squared length rounds to zero (the reference then
+ *     divides by zero).
  * w = +1 or -1 is the reference's fSign, the UV orientation
  * (+1 where the UV triangle is counter-clockwise, u toward +x and v toward +y
  * of the UV plane), and the bitangent is B = w (N x T).
@@ -247,7 +257,7 @@ size_t tbn_mikk_scratch_size(const tbn_mesh *mesh);
  * Normals are used as given (the reference does not normalise them); they
  * should be unit length. NaN and Inf inputs give finite outputs; finite inputs
  * so large that float arithmetic overflows (where the reference answers NaN)
- * give (1, 0, 0) with the orientation's sign. Never writes NaN.
+ * give (1, 0, 0) with the orientation's sign. Never writes NaN or Inf.
  *
  *   mesh: positions, normals and texcoords required; indices may be NULL (a
  *     triangle list of vertex_count corners); a corner count that is not a

@@ -443,6 +443,34 @@ START_TEST(tangent_is_projected_onto_the_normal_plane)
 }
 END_TEST
 
+START_TEST(tiny_sums_are_left_as_the_reference_leaves_them)
+{
+    /* dP/du = (1, 0, 0) exactly and every normal n = (1, 2^-140, 0), unit in
+     * float: the projection (1, 0, 0) - (n . x) n = (0, -2^-140, 0) has every
+     * component below FLT_MIN, so it is not normalised, and neither is its
+     * angle-weighted sum. Corners 0 and 1 see a right angle in n's plane and
+     * keep a subnormal tangent along -y; corner 2's projected edges are
+     * parallel (angle 0), so its sum is zero. */
+    const float tiny = ldexpf(1.0f, -140);
+    const vertex8 v[3] = {
+        { { 0, 0, 0 }, { 1, tiny, 0 }, { 0, 0 } },
+        { { 1, 0, 0 }, { 1, tiny, 0 }, { 1, 0 } },
+        { { 0, 1, 0 }, { 1, tiny, 0 }, { 0, 1 } },
+    };
+    tbn_mesh mesh = mesh_of_vertices(v, 3, NULL, 0);
+    float out[12];
+    int c;
+    ASSERT_STATUS(run_mikk(&mesh, out), TBN_OK);
+    for (c = 0; c < 3; c++) {
+        const float *t = out + 4 * c;
+        ck_assert_msg(t[0] == 0.0f && t[2] == 0.0f && t[1] <= 0.0f && fabsf(t[1]) <= FLT_MIN,
+                      "corner %d: (%a, %a, %a)", c, (double)t[0], (double)t[1], (double)t[2]);
+        ck_assert_msg((t[1] != 0.0f) == (c != 2), "corner %d: y = %a", c, (double)t[1]);
+        ASSERT_NEAR(t[3], 1, 0);
+    }
+}
+END_TEST
+
 START_TEST(mirrored_uvs_give_negative_w_and_split)
 {
     /* Two triangles sharing the edge x = 0; u = |x| mirrors the left one. The
@@ -865,6 +893,7 @@ static Suite *mikk_suite(void)
     tcase_add_test(core, planar_quad_follows_u);
     tcase_add_test(core, rotated_uvs_rotate_the_tangent);
     tcase_add_test(core, tangent_is_projected_onto_the_normal_plane);
+    tcase_add_test(core, tiny_sums_are_left_as_the_reference_leaves_them);
     tcase_add_test(core, mirrored_uvs_give_negative_w_and_split);
     tcase_add_test(core, angle_weighted_average);
     tcase_add_test(core, opposite_tangents_split_the_vertex);

@@ -1,7 +1,8 @@
 /* libFuzzer harness: tbn_vertex_tangents (every weighting) and tbn_mikk_tangents
  * on meshes whose counts, indices, strides and coordinates come from the input.
- * A call either succeeds with finite unit tangents (for finite input) or fails
- * with every output byte untouched. */
+ * A call either succeeds with finite tangents of the promised length (for
+ * finite input) or fails with every output byte untouched. */
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,20 +28,31 @@ static int all_finite(const float *base, size_t stride, size_t n, size_t floats)
     return 1;
 }
 
-/* Vertex tangents are always unit; MikkTSpace's may be zero exactly where the
- * reference's are (contributions that cancel), never anything else. */
-static void check_tangents(const char *who, const float *t, size_t n, int zero_allowed)
+/* Vertex tangents are always unit. MikkTSpace's are what tbn.h promises: unit,
+ * or, where the weighted sum a corner normalises is too short for float
+ * (contributions that cancel), every component within FLT_MIN of zero, or a
+ * length in [0.70, 1.59] (the sum's squared length rounded to a subnormal). */
+static int mikk_length_promised(const float *v, double len)
+{
+    if (fabs(len - 1.0) < 1e-5)
+        return 1;
+    if (fabsf(v[0]) <= FLT_MIN && fabsf(v[1]) <= FLT_MIN && fabsf(v[2]) <= FLT_MIN)
+        return 1;
+    return len >= 0.70 && len <= 1.59;
+}
+
+static void check_tangents(const char *who, const float *t, size_t n, int mikk)
 {
     size_t i;
     for (i = 0; i < n; i++) {
         const float *v = t + 4 * i;
         double len = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
-        if (zero_allowed && len == 0.0)
-            len = 1.0;
-        if (!(fabs(len - 1.0) < 1e-3) || !(v[3] == 1.0f || v[3] == -1.0f))
-            fprintf(stderr, "%s: tangent %zu = (%g, %g, %g, %g)\n", who, i, v[0], v[1], v[2], v[3]);
+        int length_ok = mikk ? mikk_length_promised(v, len) : fabs(len - 1.0) < 1e-5;
+        if (!length_ok || !(v[3] == 1.0f || v[3] == -1.0f))
+            fprintf(stderr, "%s: tangent %zu = (%a, %a, %a, %g), length %.9g\n", who, i, v[0], v[1], v[2], v[3],
+                    len);
         check(isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]), "non-finite tangent for finite input");
-        check(fabs(len - 1.0) < 1e-3, "tangent not unit length");
+        check(length_ok, mikk ? "tangent length outside the documented promise" : "tangent not unit length");
         check(v[3] == 1.0f || v[3] == -1.0f, "w is not +1 or -1");
     }
 }
