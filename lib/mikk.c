@@ -73,10 +73,22 @@ typedef struct mikk_tri {
 
 #define TRI_ASSIGNED(k) (1u << (16 + (k)))
 
+/* The reference's weld sorts corners into REF_CELLS cells along the longest
+ * axis of the bounding box, then splits each cell recursively; one ref_vert a
+ * corner holds what the split reads. The same region holds, while large fans
+ * are paired, their edges keyed by vertex pair, and later the edge list of
+ * the reference's sort: 64-bit words, key << 32 | edge (3 t + i: edge i of
+ * triangle t, from corner i to the next). */
+enum { REF_CELLS = 2048 };
+typedef struct ref_vert {
+    float p[3];
+    uint32_t corner;
+} ref_vert;
+
 /* ---- Scratch layout ---- */
 
 typedef struct mikk_layout {
-    size_t vclass, table, tri, cf, fan_off, fan, stack, members;
+    size_t vclass, table, tri, cf, fan_off, fan, stack, members, order, cells;
     size_t table_slots;
     size_t total;
 } mikk_layout;
@@ -110,7 +122,9 @@ static bool mikk_layout_compute(size_t vertex_count, size_t corner_count, mikk_l
         !layout_region(&cursor, corner_count, sizeof(uint32_t), &L->fan) ||
 
         !layout_region(&cursor, triangles + 1, sizeof(uint32_t), &L->stack) ||
-        !layout_region(&cursor, triangles, sizeof(uint32_t), &L->members))
+        !layout_region(&cursor, triangles, sizeof(uint32_t), &L->members) ||
+        !layout_region(&cursor, corner_count, sizeof(ref_vert), &L->order) ||
+        !layout_region(&cursor, REF_CELLS + 1, sizeof(uint32_t), &L->cells))
         return false;
     /* Slack to align the caller's pointer. */
     return tbni_size_add(cursor, 64, &L->total);
@@ -245,7 +259,8 @@ float tbni_mikk_acos(float xf)
 
 typedef struct mikk_ctx {
     tbni_mesh m;
-    uint32_t *vclass, *table, *fan_off, *fan, *stack, *members;
+    uint32_t *vclass, *table, *fan_off, *fan, *stack, *members, *cells;
+    ref_vert *order;
     mikk_tri *tri;
     float *cf;
     size_t table_mask;
@@ -709,39 +724,91 @@ static inline uint32_t fan_after(const uint32_t *fan, uint32_t begin, uint32_t e
  * {a, b}, a < b, is settled in the fan of a, where its edges appear in face
  * order. */
 
-/* Pairs edge i of triangle t (if still unpaired) by searching the shorter of
- * its two vertices' fans: for fans too large for the local search. */
-static void pair_one_edge(mikk_ctx *x, size_t t, int i)
+/* Pairs a run of edges that join the same two welded vertices, listed in the
+ * order the reference's pairing loop meets them: each edge not yet paired
+ * takes the first later unpaired edge that runs the other way. At most one
+ * direction has edges waiting at a time, and they are taken first come,
+ * first served, so a queue kept in the part of the run already passed gives
+ * the same pairs in linear time, however many triangles share the edge.
+ * run[j] holds an edge 3 t + i in its low 32 bits; the edge runs "out" when
+ * it starts at vertex `from`. */
+static void pair_run(mikk_tri *tri, uint64_t *run, size_t n, uint32_t from)
 {
-    const uint32_t *off = x->fan_off, *fan = x->fan;
-    mikk_tri *tri = x->tri;
-    uint32_t a = tri[t].w[i], b = tri[t].w[i == 2 ? 0 : i + 1], found = NONE, j, end;
-    if (tri[t].nb[i] != NONE)
-        return;
-    if (off[b + 1] - off[b] <= off[a + 1] - off[a]) {
-        end = off[b + 1];
-        for (j = fan_after(fan, off[b], end, (uint32_t)t); j < end; j++) {
-            uint32_t c = fan[j];
-            const mikk_tri *r = tri + c / 3;
-            if (r->w[next_corner(c) % 3] == a && r->nb[c % 3] == NONE) {
-                found = c;
-                break;
-            }
-        }
-    } else {
-        end = off[a + 1];
-        for (j = fan_after(fan, off[a], end, (uint32_t)t); j < end; j++) {
-            uint32_t c = prev_corner(fan[j]);
-            const mikk_tri *r = tri + c / 3;
-            if (r->w[c % 3] == b && r->nb[c % 3] == NONE) {
-                found = c;
-                break;
-            }
+    size_t head = 0, tail = 0, j;
+    bool waiting_out = false;
+    for (j = 0; j < n; j++) {
+        uint32_t e = (uint32_t)run[j], t = e / 3, i = e % 3;
+        bool out = tri[t].w[i] == from;
+        if (head < tail && waiting_out != out) {
+            uint32_t q = (uint32_t)run[head++];
+            tri[t].nb[i] = q / 3;
+            tri[q / 3].nb[q % 3] = t;
+        } else {
+            if (head == tail)
+                head = tail = 0;
+            waiting_out = out;
+            run[tail++] = e;
         }
     }
-    if (found != NONE) {
-        tri[t].nb[i] = found / 3;
-        tri[found / 3].nb[found % 3] = (uint32_t)t;
+}
+
+/* Heapsort: O(n log n) whatever the input, in place. */
+static void sort_u64(uint64_t *a, size_t n)
+{
+    size_t i, end;
+    for (i = n / 2; i-- > 0;)
+        for (size_t r = i;;) {
+            size_t child = 2 * r + 1;
+            uint64_t tmp;
+            if (child >= n)
+                break;
+            if (child + 1 < n && a[child + 1] > a[child])
+                child++;
+            if (a[r] >= a[child])
+                break;
+            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
+            r = child;
+        }
+    for (end = n; end-- > 1;) {
+        uint64_t tmp = a[0];
+        a[0] = a[end]; a[end] = tmp;
+        for (size_t r = 0;;) {
+            size_t child = 2 * r + 1;
+            if (child >= end)
+                break;
+            if (child + 1 < end && a[child + 1] > a[child])
+                child++;
+            if (a[r] >= a[child])
+                break;
+            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
+            r = child;
+        }
+    }
+}
+
+/* A fan too large for the local search: its edges toward larger vertices,
+ * keyed (other vertex, edge), sorted, so that each vertex pair's edges form
+ * one run in face order (a triangle has one edge per vertex pair). */
+static void pair_large_fan(mikk_ctx *x, uint32_t v, const uint32_t *f, size_t k)
+{
+    mikk_tri *tri = x->tri;
+    uint64_t *keyed = (uint64_t *)(void *)x->order;
+    size_t n = 0, i, begin;
+    for (i = 0; i < k; i++) {
+        uint32_t t = f[i] / 3, j = f[i] % 3, in = j == 0 ? 2 : j - 1;
+        uint32_t next = tri[t].w[j == 2 ? 0 : j + 1], prev = tri[t].w[in];
+        if (next > v)
+            keyed[n++] = (uint64_t)next << 32 | (3 * t + j);
+        if (prev > v)
+            keyed[n++] = (uint64_t)prev << 32 | (3 * t + in);
+    }
+    sort_u64(keyed, n);
+    for (begin = 0; begin < n;) {
+        size_t end = begin + 1;
+        while (end < n && keyed[end] >> 32 == keyed[begin] >> 32)
+            end++;
+        pair_run(tri, keyed + begin, end - begin, v);
+        begin = end;
     }
 }
 
@@ -778,14 +845,7 @@ static void pair_edges(mikk_ctx *x)
         const uint32_t *f = fan + off[v];
         unsigned k = off[v + 1] - off[v], i;
         if (k > FAN_LOCAL) {
-            for (i = 0; i < k; i++) {
-                uint32_t t = f[i] / 3;
-                int j = (int)(f[i] % 3);
-                if (tri[t].w[j == 2 ? 0 : j + 1] > v)
-                    pair_one_edge(x, t, j);
-                if (tri[t].w[j == 0 ? 2 : j - 1] > v)
-                    pair_one_edge(x, t, j == 0 ? 2 : j - 1);
-            }
+            pair_large_fan(x, (uint32_t)v, f, k);
             continue;
         }
         for (i = 0; i < k; i++) {
@@ -802,6 +862,347 @@ static void pair_edges(mikk_ctx *x)
             if (prev[i] > v)
                 pair_forward(tri, t_of, i, k, in_edge[i], prev[i], next, out_edge);
         }
+    }
+}
+
+/* ---- Stage 3b: the reference's final run ----
+ *
+ * The reference pairs edges by sorting the list of (i0, i1, f) (i0 < i1 the
+ * welded indices of the ends, f the face) by i0, then each run of equal i0 by
+ * i1, then each run of equal (i0, i1) by f; but both sub-sorts sort a run only
+ * when the next begins, so the final run (largest i0) keeps the order its
+ * first sort, a quicksort with a fixed seed, left it in, and only its
+ * stretches of equal i1 that are followed by another are sorted by f. Edges
+ * pair only within one stretch, so there the reference may leave edges that
+ * the face-order rule pairs unpaired. Everything else is sorted completely,
+ * so any correct sort gives the same order there. Reproducing the final run
+ * takes the reference's own welded indices: the corner (face * 4 + corner, in
+ * the order of corner indices here) that its weld picks for each vertex, the
+ * first of the vertex's corners in the order its split leaves them in. */
+
+static inline void corner_position(const mikk_ctx *x, size_t c, float p[3])
+{
+    tbni_load3(x->m.positions, x->m.positions_stride, tbni_corner_vertex(&x->m, c), p);
+}
+
+/* The reference's FindGridCell; the cast of NaN (0 / 0 when the box is flat)
+ * gives cell 0 on every platform the reference runs on once clamped. */
+static inline size_t ref_cell(float lo, float hi, float v)
+{
+    float f = (float)REF_CELLS * ((v - lo) / (hi - lo));
+    if (!(f >= 0.0f))
+        return 0;
+    return f < (float)REF_CELLS ? (size_t)f : REF_CELLS - 1;
+}
+
+static inline uint32_t *corner_class(const mikk_ctx *x, uint32_t c)
+{
+    return x->vclass + x->tri[c / 3].w[c % 3];
+}
+
+/* The reference's MergeVertsFast over one cell: split at the middle of the
+ * bounding box's longest side, with its swaps, until a range's values along
+ * that side no longer straddle the middle; there, each vertex's first corner
+ * in range order becomes its index (vclass[class]). A range whose middle is
+ * not finite is not welded. The larger part waits on the stack, so it holds
+ * at most log2(n) ranges. */
+static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
+{
+    size_t stack[2 * 64], top = 0, lo = 0, hi = n - 1;
+    for (;;) {
+        float mn[3], mx[3], sep;
+        int ch = 0, k;
+        size_t l;
+        memcpy(mn, v[lo].p, sizeof mn);
+        memcpy(mx, v[lo].p, sizeof mx);
+        for (l = lo + 1; l <= hi; l++)
+            for (k = 0; k < 3; k++) {
+                if (mn[k] > v[l].p[k])
+                    mn[k] = v[l].p[k];
+                if (mx[k] < v[l].p[k])
+                    mx[k] = v[l].p[k];
+            }
+        if (mx[1] - mn[1] > mx[0] - mn[0] && mx[1] - mn[1] > mx[2] - mn[2])
+            ch = 1;
+        else if (mx[2] - mn[2] > mx[0] - mn[0])
+            ch = 2;
+        sep = 0.5f * (mx[ch] + mn[ch]);
+        if (isfinite(sep) && (sep >= mx[ch] || sep <= mn[ch])) {
+            for (l = lo; l <= hi; l++) {
+                uint32_t *key = corner_class(x, v[l].corner);
+                if (*key == NONE)
+                    *key = v[l].corner;
+            }
+        } else if (isfinite(sep)) {
+            ptrdiff_t il = (ptrdiff_t)lo, ir = (ptrdiff_t)hi;
+            bool has_left, has_right;
+            while (il < ir) {
+                bool left_ready = false, right_ready = false;
+                while (!left_ready && il < ir) {
+                    left_ready = !(v[il].p[ch] < sep);
+                    if (!left_ready)
+                        ++il;
+                }
+                while (!right_ready && il < ir) {
+                    right_ready = v[ir].p[ch] < sep;
+                    if (!right_ready)
+                        --ir;
+                }
+                if (left_ready && right_ready) {
+                    ref_vert tmp = v[il];
+                    v[il] = v[ir];
+                    v[ir] = tmp;
+                    ++il;
+                    --ir;
+                }
+            }
+            if (il == ir) {
+                if (v[ir].p[ch] < sep)
+                    ++il;
+                else
+                    --ir;
+            }
+            has_left = (ptrdiff_t)lo < ir;
+            has_right = il < (ptrdiff_t)hi;
+            if (has_left && has_right) {
+                size_t left_size = (size_t)ir - lo, right_size = hi - (size_t)il;
+                if (left_size > right_size) {
+                    stack[top++] = lo;
+                    stack[top++] = (size_t)ir;
+                    lo = (size_t)il;
+                } else {
+                    stack[top++] = (size_t)il;
+                    stack[top++] = hi;
+                    hi = (size_t)ir;
+                }
+                continue;
+            }
+            if (has_left) {
+                hi = (size_t)ir;
+                continue;
+            }
+            if (has_right) {
+                lo = (size_t)il;
+                continue;
+            }
+        }
+        if (top == 0)
+            return;
+        hi = stack[--top];
+        lo = stack[--top];
+    }
+}
+
+/* vclass[class] = the reference's welded index of that vertex, as a corner
+ * index: its grid over the bounding box of every corner (with its min/max
+ * update, which skips the max test when the min moved), then each cell. */
+static void ref_indices(mikk_ctx *x)
+{
+    size_t C = x->m.corner_count, c, i;
+    uint32_t *cells = x->cells;
+    float lo[3], hi[3], p[3];
+    int ch = 0, k;
+    memset(x->vclass, 0xFF, x->m.vertex_count * sizeof(uint32_t));
+    corner_position(x, 0, lo);
+    memcpy(hi, lo, sizeof hi);
+    for (c = 1; c < C; c++) {
+        corner_position(x, c, p);
+        for (k = 0; k < 3; k++) {
+            if (lo[k] > p[k])
+                lo[k] = p[k];
+            else if (hi[k] < p[k])
+                hi[k] = p[k];
+        }
+    }
+    if (hi[1] - lo[1] > hi[0] - lo[0] && hi[1] - lo[1] > hi[2] - lo[2])
+        ch = 1;
+    else if (hi[2] - lo[2] > hi[0] - lo[0])
+        ch = 2;
+    memset(cells, 0, (REF_CELLS + 1) * sizeof(uint32_t));
+    for (c = 0; c < C; c++) {
+        corner_position(x, c, p);
+        cells[ref_cell(lo[ch], hi[ch], p[ch]) + 1]++;
+    }
+    for (i = 1; i <= REF_CELLS; i++)
+        cells[i] += cells[i - 1];
+    for (c = 0; c < C; c++) {
+        ref_vert *r;
+        corner_position(x, c, p);
+        r = x->order + cells[ref_cell(lo[ch], hi[ch], p[ch])]++;
+        memcpy(r->p, p, sizeof p);
+        r->corner = (uint32_t)c;
+    }
+    /* cells[i] is now where cell i ends. */
+    for (i = 0; i < REF_CELLS; i++) {
+        size_t begin = i ? cells[i - 1] : 0;
+        if (cells[i] - begin >= 2)
+            ref_weld_cell(x, x->order + begin, cells[i] - begin);
+    }
+    for (c = 0; c < C; c++) {
+        uint32_t *key = corner_class(x, (uint32_t)c);
+        if (*key == NONE)
+            *key = (uint32_t)c;
+    }
+}
+
+static inline uint32_t ref_next_seed(uint32_t seed)
+{
+    /* The reference rotates by seed & 31 with two shifts, one of them by 32
+     * when that is 0, which its platforms execute as no shift: the seed. */
+    uint32_t r = seed & 31, t = r ? (seed << r) | (seed >> (32 - r)) : seed;
+    return seed + t + 3;
+}
+
+#define REF_SORT_SEED 39871946u
+
+static inline uint32_t edge_key(uint64_t e)
+{
+    return (uint32_t)(e >> 32);
+}
+
+static bool holds_key(const uint64_t *a, size_t lo, size_t hi, uint32_t key)
+{
+    size_t i;
+    for (i = lo; i <= hi; i++)
+        if (edge_key(a[i]) == key)
+            return true;
+    return false;
+}
+
+/* The reference's QuickSortEdges on the key, followed only into the parts
+ * that hold `largest` (the largest key): a quickselect-like walk, linear in
+ * expectation. Both parts of a call get the seed the call moved to. Returns
+ * false, with the order unfinished, when the walk outgrows its budget (an
+ * input built against the reference's pivots would make it quadratic). */
+static bool ref_sort_toward_largest(uint64_t *a, size_t n, uint32_t largest)
+{
+    struct { size_t lo, hi; uint32_t seed; } stack[64];
+    size_t top = 0, lo = 0, hi = n - 1, spent = 0, budget = 64 * n + 65536;
+    uint32_t seed = REF_SORT_SEED;
+    if (n < 2)
+        return true;
+    for (;;) {
+        size_t count = hi - lo + 1;
+        if (count == 2) {
+            if (edge_key(a[lo]) > edge_key(a[hi])) {
+                uint64_t tmp = a[lo];
+                a[lo] = a[hi];
+                a[hi] = tmp;
+            }
+        } else {
+            uint32_t pivot;
+            ptrdiff_t il = (ptrdiff_t)lo, ir = (ptrdiff_t)hi;
+            bool has_left, has_right;
+            seed = ref_next_seed(seed);
+            pivot = edge_key(a[lo + seed % (uint32_t)count]);
+            do {
+                while (edge_key(a[il]) < pivot)
+                    ++il;
+                while (edge_key(a[ir]) > pivot)
+                    --ir;
+                if (il <= ir) {
+                    uint64_t tmp = a[il];
+                    a[il] = a[ir];
+                    a[ir] = tmp;
+                    ++il;
+                    --ir;
+                }
+            } while (il <= ir);
+            spent += count;
+            if (spent > budget)
+                return false;
+            /* A pivot below the largest key sends every copy of it right. */
+            has_right = il < (ptrdiff_t)hi;
+            has_left = (ptrdiff_t)lo < ir && pivot == largest && holds_key(a, lo, (size_t)ir, largest);
+            if (has_left && has_right) {
+                if (top == sizeof stack / sizeof stack[0])
+                    return false;
+                if ((size_t)ir - lo > hi - (size_t)il) {
+                    stack[top].lo = lo;
+                    stack[top].hi = (size_t)ir;
+                    stack[top++].seed = seed;
+                    lo = (size_t)il;
+                } else {
+                    stack[top].lo = (size_t)il;
+                    stack[top].hi = hi;
+                    stack[top++].seed = seed;
+                    hi = (size_t)ir;
+                }
+                continue;
+            }
+            if (has_right) {
+                lo = (size_t)il;
+                continue;
+            }
+            if (has_left) {
+                hi = (size_t)ir;
+                continue;
+            }
+        }
+        if (top == 0)
+            return true;
+        --top;
+        lo = stack[top].lo;
+        hi = stack[top].hi;
+        seed = stack[top].seed;
+    }
+}
+
+/* Re-pairs the final run's edges as the reference does. Nothing to do when
+ * the face-order rule paired none of them: the reference pairs within the
+ * same vertex pairs, in stretches of them. */
+static void pair_final_run(mikk_ctx *x)
+{
+    mikk_tri *tri = x->tri;
+    uint64_t *edges = (uint64_t *)(void *)x->order, *run;
+    const uint32_t *key = x->vclass;
+    size_t T = x->m.triangle_count, t, n = 0, m = 0, begin;
+    uint32_t largest = 0;
+    bool paired = false;
+    int i;
+    ref_indices(x);
+    for (t = 0; t < T; t++)
+        if (!(tri[t].flags & TRI_DEGENERATE))
+            for (i = 0; i < 3; i++) {
+                uint32_t a = key[tri[t].w[i]], b = key[tri[t].w[i == 2 ? 0 : i + 1]], low = a < b ? a : b;
+                if (n == 0 || low > largest)
+                    largest = low;
+                n++;
+            }
+    if (n == 0)
+        return;
+    n = 0;
+    for (t = 0; t < T; t++)
+        if (!(tri[t].flags & TRI_DEGENERATE))
+            for (i = 0; i < 3; i++) {
+                uint32_t a = key[tri[t].w[i]], b = key[tri[t].w[i == 2 ? 0 : i + 1]], low = a < b ? a : b;
+                edges[n++] = (uint64_t)low << 32 | (3 * t + (size_t)i);
+                if (low == largest) {
+                    m++;
+                    paired |= tri[t].nb[i] != NONE;
+                }
+            }
+    if (!paired || !ref_sort_toward_largest(edges, n, largest))
+        return;
+    run = edges + n - m;
+    for (begin = 0; begin < m; begin++) {
+        uint32_t e = (uint32_t)run[begin];
+        tri[e / 3].nb[e % 3] = NONE;
+    }
+    for (begin = 0; begin < m;) {
+        uint32_t e = (uint32_t)run[begin], t0 = e / 3, i0 = e % 3;
+        uint32_t a = tri[t0].w[i0], b = tri[t0].w[i0 == 2 ? 0 : i0 + 1];
+        uint32_t from = key[a] == largest ? a : b, to = from == a ? b : a;
+        size_t end = begin + 1;
+        for (; end < m; end++) {
+            uint32_t f = (uint32_t)run[end], ta = tri[f / 3].w[f % 3], tb = tri[f / 3].w[f % 3 == 2 ? 0 : f % 3 + 1];
+            if (ta != to && tb != to)
+                break;
+        }
+        if (end < m)
+            sort_u64(run + begin, end - begin);
+        pair_run(tri, run + begin, end - begin, from);
+        begin = end;
     }
 }
 
@@ -1040,6 +1441,43 @@ static inline unsigned uf_find(unsigned char *parent, unsigned i)
     return i;
 }
 
+/* Pairs edge i of triangle t (if still unpaired) by searching the shorter of
+ * its two vertices' fans: the rule stated directly, quadratic where many
+ * triangles share an edge, kept for the tests to hold pair_edges to. */
+static void pair_one_edge(mikk_ctx *x, size_t t, int i)
+{
+    const uint32_t *off = x->fan_off, *fan = x->fan;
+    mikk_tri *tri = x->tri;
+    uint32_t a = tri[t].w[i], b = tri[t].w[i == 2 ? 0 : i + 1], found = NONE, j, end;
+    if (tri[t].nb[i] != NONE)
+        return;
+    if (off[b + 1] - off[b] <= off[a + 1] - off[a]) {
+        end = off[b + 1];
+        for (j = fan_after(fan, off[b], end, (uint32_t)t); j < end; j++) {
+            uint32_t c = fan[j];
+            const mikk_tri *r = tri + c / 3;
+            if (r->w[next_corner(c) % 3] == a && r->nb[c % 3] == NONE) {
+                found = c;
+                break;
+            }
+        }
+    } else {
+        end = off[a + 1];
+        for (j = fan_after(fan, off[a], end, (uint32_t)t); j < end; j++) {
+            uint32_t c = prev_corner(fan[j]);
+            const mikk_tri *r = tri + c / 3;
+            if (r->w[c % 3] == b && r->nb[c % 3] == NONE) {
+                found = c;
+                break;
+            }
+        }
+    }
+    if (found != NONE) {
+        tri[t].nb[i] = found / 3;
+        tri[found / 3].nb[found % 3] = (uint32_t)t;
+    }
+}
+
 /* Every edge in face order by the per-edge search: the direct statement of
  * the rule, which the tests hold pair_edges to. */
 static void pair_edges_in_face_order(mikk_ctx *x)
@@ -1200,6 +1638,8 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     x.fan = (uint32_t *)(void *)(base + L.fan);
     x.stack = (uint32_t *)(void *)(base + L.stack);
     x.members = (uint32_t *)(void *)(base + L.members);
+    x.order = (ref_vert *)(void *)(base + L.order);
+    x.cells = (uint32_t *)(void *)(base + L.cells);
     x.table_mask = L.table_slots - 1;
     x.out = corner_tangents;
 
@@ -1218,6 +1658,7 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
         pair_edges_in_face_order(&x);
     else
         pair_edges(&x);
+    pair_final_run(&x);
     if ((seen & TRI_ANY) || (level & TBNI_MIKK_WALK))
         groups_by_walk(&x);
     else
