@@ -243,10 +243,15 @@ size_t tbn_mikk_scratch_size(const tbn_mesh *mesh);
  * without contributing to it. A corner that nothing reaches gets (1, 0, 0, -1),
  * the reference's default; an all-degenerate mesh gives that everywhere.
  *
- * Where the reference mikktspace.c (revision 3e895b4) has a defect, this
- * follows the two ports on the npm registry (three.js's JavaScript port and
- * mikktspace-wasm): edges are paired in face order, which mends the
- * reference's BuildNeighborsFast bucket sort; see doc/mikktspace.md.
+ * The reference's quirks are kept, for finite input: its BuildNeighborsFast
+ * leaves the last run of its edge sort (the edges whose smaller welded index
+ * is the largest) in the order its quicksort left it, and may then leave
+ * shared edges there unpaired; this function pairs them exactly as it does
+ * (doc/mikktspace.md). The time stays linear in expectation whatever the
+ * topology (many triangles on one edge, one vertex in every triangle); an
+ * input built against the reference's fixed quicksort pivots could make that
+ * last run cost more than 64 times the edge count to reproduce, and is then
+ * paired in face order instead (the reference with its sort completed).
  *
  * To store one tangent per vertex, weld the corners afterwards (corners with
  * equal position, normal, UV and tangent share a vertex) or split vertices

@@ -752,62 +752,44 @@ static void pair_run(mikk_tri *tri, uint64_t *run, size_t n, uint32_t from)
     }
 }
 
-/* Heapsort: O(n log n) whatever the input, in place. */
-static void sort_u64(uint64_t *a, size_t n)
-{
-    size_t i, end;
-    for (i = n / 2; i-- > 0;)
-        for (size_t r = i;;) {
-            size_t child = 2 * r + 1;
-            uint64_t tmp;
-            if (child >= n)
-                break;
-            if (child + 1 < n && a[child + 1] > a[child])
-                child++;
-            if (a[r] >= a[child])
-                break;
-            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
-            r = child;
-        }
-    for (end = n; end-- > 1;) {
-        uint64_t tmp = a[0];
-        a[0] = a[end]; a[end] = tmp;
-        for (size_t r = 0;;) {
-            size_t child = 2 * r + 1;
-            if (child >= end)
-                break;
-            if (child + 1 < end && a[child + 1] > a[child])
-                child++;
-            if (a[r] >= a[child])
-                break;
-            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
-            r = child;
-        }
-    }
-}
-
 /* A fan too large for the local search: its edges toward larger vertices,
- * keyed (other vertex, edge), sorted, so that each vertex pair's edges form
- * one run in face order (a triangle has one edge per vertex pair). */
+ * grouped by the other vertex with a counting sort that keeps face order
+ * (a triangle has one edge per vertex pair), each group paired as one run.
+ * count (vclass, all zero between calls) counts per vertex; a fan holds at
+ * most one corner per triangle, so its 2k edges, their grouped copy and the
+ * list of distinct vertices fit in the order region. */
 static void pair_large_fan(mikk_ctx *x, uint32_t v, const uint32_t *f, size_t k)
 {
     mikk_tri *tri = x->tri;
-    uint64_t *keyed = (uint64_t *)(void *)x->order;
-    size_t n = 0, i, begin;
+    uint64_t *edges = (uint64_t *)(void *)x->order, *grouped = edges + 2 * k;
+    uint32_t *count = x->vclass, *seen = (uint32_t *)(void *)(grouped + 2 * k);
+    size_t n = 0, distinct = 0, i, begin;
+    uint32_t running = 0;
     for (i = 0; i < k; i++) {
         uint32_t t = f[i] / 3, j = f[i] % 3, in = j == 0 ? 2 : j - 1;
         uint32_t next = tri[t].w[j == 2 ? 0 : j + 1], prev = tri[t].w[in];
-        if (next > v)
-            keyed[n++] = (uint64_t)next << 32 | (3 * t + j);
-        if (prev > v)
-            keyed[n++] = (uint64_t)prev << 32 | (3 * t + in);
+        if (next > v) {
+            edges[n++] = (uint64_t)next << 32 | (3 * t + j);
+            if (count[next]++ == 0)
+                seen[distinct++] = next;
+        }
+        if (prev > v) {
+            edges[n++] = (uint64_t)prev << 32 | (3 * t + in);
+            if (count[prev]++ == 0)
+                seen[distinct++] = prev;
+        }
     }
-    sort_u64(keyed, n);
-    for (begin = 0; begin < n;) {
-        size_t end = begin + 1;
-        while (end < n && keyed[end] >> 32 == keyed[begin] >> 32)
-            end++;
-        pair_run(tri, keyed + begin, end - begin, v);
+    for (i = 0; i < distinct; i++) {
+        uint32_t c = count[seen[i]];
+        count[seen[i]] = running;
+        running += c;
+    }
+    for (i = 0; i < n; i++)
+        grouped[count[edges[i] >> 32]++] = edges[i];
+    for (i = 0, begin = 0; i < distinct; i++) {
+        size_t end = count[seen[i]];
+        pair_run(tri, grouped + begin, end - begin, v);
+        count[seen[i]] = 0;
         begin = end;
     }
 }
@@ -839,6 +821,7 @@ static void pair_edges(mikk_ctx *x)
     const uint32_t *off = x->fan_off, *fan = x->fan;
     mikk_tri *tri = x->tri;
     size_t v;
+    memset(x->vclass, 0, x->m.vertex_count * sizeof(uint32_t));
     for (v = 0; v < x->m.vertex_count; v++) {
         uint32_t t_of[FAN_LOCAL], next[FAN_LOCAL], prev[FAN_LOCAL];
         unsigned char out_edge[FAN_LOCAL], in_edge[FAN_LOCAL];
@@ -861,6 +844,56 @@ static void pair_edges(mikk_ctx *x)
                 pair_forward(tri, t_of, i, k, out_edge[i], next[i], prev, in_edge);
             if (prev[i] > v)
                 pair_forward(tri, t_of, i, k, in_edge[i], prev[i], next, out_edge);
+        }
+    }
+}
+
+/* Insertion sort for short arrays, heapsort beyond: O(n log n) at worst. */
+static void sort_u32(uint32_t *a, size_t n)
+{
+    size_t i;
+    if (n <= 32) {
+        for (i = 1; i < n; i++) {
+            uint32_t v = a[i];
+            size_t j = i;
+            while (j > 0 && a[j - 1] > v) {
+                a[j] = a[j - 1];
+                j--;
+            }
+            a[j] = v;
+        }
+        return;
+    }
+    /* Heapsort: large fans are rare and must not cost O(n^2). */
+    for (i = n / 2; i-- > 0;) {
+        size_t r = i;
+        for (;;) {
+            size_t child = 2 * r + 1;
+            uint32_t tmp;
+            if (child >= n)
+                break;
+            if (child + 1 < n && a[child + 1] > a[child])
+                child++;
+            if (a[r] >= a[child])
+                break;
+            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
+            r = child;
+        }
+    }
+    for (i = n; i-- > 1;) {
+        uint32_t tmp = a[0];
+        size_t r = 0;
+        a[0] = a[i]; a[i] = tmp;
+        for (;;) {
+            size_t child = 2 * r + 1;
+            if (child >= i)
+                break;
+            if (child + 1 < i && a[child + 1] > a[child])
+                child++;
+            if (a[r] >= a[child])
+                break;
+            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
+            r = child;
         }
     }
 }
@@ -1199,63 +1232,21 @@ static void pair_final_run(mikk_ctx *x)
             if (ta != to && tb != to)
                 break;
         }
-        if (end < m)
-            sort_u64(run + begin, end - begin);
+        if (end < m) {
+            /* A run holds at most one edge a triangle: members has room. */
+            size_t j;
+            for (j = begin; j < end; j++)
+                x->members[j - begin] = (uint32_t)run[j];
+            sort_u32(x->members, end - begin);
+            for (j = begin; j < end; j++)
+                run[j] = x->members[j - begin];
+        }
         pair_run(tri, run + begin, end - begin, from);
         begin = end;
     }
 }
 
 /* ---- Stages 4 and 5: groups and their tangents ---- */
-
-static void sort_u32(uint32_t *a, size_t n)
-{
-    size_t i;
-    if (n <= 32) {
-        for (i = 1; i < n; i++) {
-            uint32_t v = a[i];
-            size_t j = i;
-            while (j > 0 && a[j - 1] > v) {
-                a[j] = a[j - 1];
-                j--;
-            }
-            a[j] = v;
-        }
-        return;
-    }
-    /* Heapsort: large fans are rare and must not cost O(n^2). */
-    for (i = n / 2; i-- > 0;) {
-        size_t r = i;
-        for (;;) {
-            size_t child = 2 * r + 1;
-            uint32_t tmp;
-            if (child >= n)
-                break;
-            if (child + 1 < n && a[child + 1] > a[child])
-                child++;
-            if (a[r] >= a[child])
-                break;
-            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
-            r = child;
-        }
-    }
-    for (i = n; i-- > 1;) {
-        uint32_t tmp = a[0];
-        size_t r = 0;
-        a[0] = a[i]; a[i] = tmp;
-        for (;;) {
-            size_t child = 2 * r + 1;
-            if (child >= i)
-                break;
-            if (child + 1 < i && a[child + 1] > a[child])
-                child++;
-            if (a[r] >= a[child])
-                break;
-            tmp = a[r]; a[r] = a[child]; a[child] = tmp;
-            r = child;
-        }
-    }
-}
 
 /* Sum of angle * projected dP/ds over the members with a usable derivative
  * (and, when `with` is given, compatible with it), in member order,
@@ -1318,20 +1309,141 @@ static void weighted_tangent(const mikk_ctx *x, size_t k, const float *with, flo
     memcpy(out, acc, sizeof acc);
 }
 
-static bool has_split(const mikk_ctx *x, size_t k)
+/* Cells of 1/256 along each axis for the search of opposite derivatives.
+ * For vectors whose squared length is within 2^-20 of 1 (every vector that
+ * was normalised in float), a float dot product at or below -1 means
+ * |u + v| < 1.7e-3: v lies in the cell of -u or a neighbour along each axis. */
+#define SPLIT_CELLS 256.0f
+#define SPLIT_UNIT_SLACK (1.0f / 1048576.0f)
+
+static inline uint32_t split_cell(const float v[3], float sign, int dx, int dy, int dz)
 {
+    uint32_t x = (uint32_t)((int)floorf(sign * v[0] * SPLIT_CELLS) + 512 + dx);
+    uint32_t y = (uint32_t)((int)floorf(sign * v[1] * SPLIT_CELLS) + 512 + dy);
+    uint32_t z = (uint32_t)((int)floorf(sign * v[2] * SPLIT_CELLS) + 512 + dz);
+    return x << 20 | y << 10 | z;
+}
+
+static inline uint32_t split_slot(uint32_t cell, uint32_t mask)
+{
+    cell ^= cell >> 16;
+    cell *= 0x85EBCA6Bu;
+    cell ^= cell >> 13;
+    cell *= 0xC2B2AE35u;
+    cell ^= cell >> 16;
+    return cell & mask;
+}
+
+static inline bool near_unit(const float v[3])
+{
+    float d = dot3(v, v);
+    return d > 1.0f - SPLIT_UNIT_SLACK && d < 1.0f + SPLIT_UNIT_SLACK;
+}
+
+/* Member j's vector of one kind: the normalised dP/ds (kind 0) or dP/dt
+ * projected and normalised as compatible() normalises it (kind 1). */
+static inline void split_vector(const mikk_ctx *x, size_t j, int kind, float v[3])
+{
+    const float *d = x->cf + 8 * (size_t)x->members[j];
+    memcpy(v, d + 3 * kind, 3 * sizeof(float));
+    if (kind)
+        normalize_if_nonzero(v);
+}
+
+static inline void mark_if_incompatible(const mikk_ctx *x, size_t i, size_t j, uint32_t *split)
+{
+    if (i != j && !compatible(x->cf + 8 * (size_t)x->members[i], x->cf + 8 * (size_t)x->members[j]))
+        split[i] = split[j] = 1;
+}
+
+static inline bool usable(const mikk_ctx *x, size_t j)
+{
+    return x->cf[8 * (size_t)x->members[j] + 7] == 0.0f;
+}
+
+/* The slot of a cell in an open-addressing table of (cell, first member)
+ * pairs: its own, or the empty one where it would go. */
+static inline uint32_t *split_find(uint32_t *table, uint32_t mask, uint32_t cell)
+{
+    uint32_t h = split_slot(cell, mask);
+    while (table[2 * (size_t)h] != NONE && table[2 * (size_t)h] != cell)
+        h = (h + 1) & mask;
+    return table + 2 * (size_t)h;
+}
+
+/* Marks (split[j] = 1) each member with a usable derivative that is
+ * incompatible with another; returns whether any is. The reference compares
+ * every pair, which is quadratic in a large group. Here, for each of the two
+ * vectors in turn, members go into cells, and a member is compared only with
+ * the members of the cells around its opposite; members whose vectors are
+ * not unit, which no cell bounds, are compared with everyone. The order
+ * region holds the cells (a power of two of at least 2k (cell, first member)
+ * slots) and the members' links. */
+static bool mark_split(const mikk_ctx *x, size_t k, uint32_t *split)
+{
+    uint32_t *table = (uint32_t *)(void *)x->order, *link, slots = 1, mask;
     size_t i, j;
-    for (i = 0; i < k; i++) {
-        const float *a = x->cf + 8 * (size_t)x->members[i];
-        if (a[7] != 0.0f)
-            continue;
-        for (j = i + 1; j < k; j++) {
-            const float *b = x->cf + 8 * (size_t)x->members[j];
-            if (b[7] == 0.0f && !compatible(a, b))
-                return true;
+    int kind;
+    bool any = false;
+    memset(split, 0, k * sizeof(uint32_t));
+    if (k <= 32) {
+        for (i = 0; i < k; i++)
+            if (usable(x, i))
+                for (j = i + 1; j < k; j++)
+                    if (usable(x, j))
+                        mark_if_incompatible(x, i, j, split);
+    } else {
+        while (slots < 2 * k)
+            slots *= 2;
+        mask = slots - 1;
+        link = table + 2 * (size_t)slots;
+        for (i = 0; i < k; i++) {
+            float s[3], t[3];
+            if (!usable(x, i))
+                continue;
+            split_vector(x, i, 0, s);
+            split_vector(x, i, 1, t);
+            if (!near_unit(s) || !near_unit(t))
+                for (j = 0; j < k; j++)
+                    if (usable(x, j))
+                        mark_if_incompatible(x, i, j, split);
+        }
+        for (kind = 0; kind < 2; kind++) {
+            memset(table, 0xFF, 2 * (size_t)slots * sizeof(uint32_t));
+            for (j = 0; j < k; j++) {
+                float v[3];
+                uint32_t *slot;
+                if (!usable(x, j))
+                    continue;
+                split_vector(x, j, kind, v);
+                if (!near_unit(v))
+                    continue;
+                slot = split_find(table, mask, split_cell(v, 1.0f, 0, 0, 0));
+                slot[0] = split_cell(v, 1.0f, 0, 0, 0);
+                link[j] = slot[1];
+                slot[1] = (uint32_t)j;
+            }
+            for (i = 0; i < k; i++) {
+                float v[3];
+                int dx, dy, dz;
+                if (!usable(x, i))
+                    continue;
+                split_vector(x, i, kind, v);
+                if (!near_unit(v))
+                    continue;
+                for (dx = -1; dx <= 1; dx++)
+                    for (dy = -1; dy <= 1; dy++)
+                        for (dz = -1; dz <= 1; dz++) {
+                            uint32_t m = split_find(table, mask, split_cell(v, -1.0f, dx, dy, dz))[1];
+                            for (; m != NONE; m = link[m])
+                                mark_if_incompatible(x, i, m, split);
+                        }
+            }
         }
     }
-    return false;
+    for (i = 0; i < k; i++)
+        any |= split[i] != 0;
+    return any;
 }
 
 static inline void put(float *o, const float t[3], float sign)
@@ -1367,19 +1479,23 @@ static void evaluate_group(mikk_ctx *x, bool preserving, size_t k)
         else if (!(dot3(ref, d) > 0.01f && within_89_degrees(ref + 3, d + 3)))
             surely_unsplit = false;
     }
-    if (surely_unsplit || !has_split(x, k)) {
-        finish_tangent(acc);
+    finish_tangent(acc);
+    if (surely_unsplit || !mark_split(x, k, x->stack)) {
         for (i = 0; i < k; i++)
             put(x->out + 4 * (size_t)x->members[i], acc, sign);
         return;
     }
-    /* Rare: each member's subgroup is every member compatible with it (all
-     * of them for a member without a usable derivative). */
+    /* Rare: each member's subgroup is every member compatible with it: all
+     * of them (the sum above, in the same order) unless it is marked. The
+     * group walk is over, so its stack holds the marks. */
     for (i = 0; i < k; i++) {
         uint32_t c = x->members[i];
-        const float *with = x->cf[8 * (size_t)c + 7] != 0.0f ? NULL : x->cf + 8 * (size_t)c;
-        weighted_tangent(x, k, with, tangent);
-        put(x->out + 4 * (size_t)c, tangent, sign);
+        if (x->stack[i]) {
+            weighted_tangent(x, k, x->cf + 8 * (size_t)c, tangent);
+            put(x->out + 4 * (size_t)c, tangent, sign);
+        } else {
+            put(x->out + 4 * (size_t)c, acc, sign);
+        }
     }
 }
 
