@@ -1,5 +1,6 @@
-/* tbn_mikk_tangents: the reference vectors of both npm ports, indexing
- * independence, hand-derived frames, degenerate input and validation. */
+/* tbn_mikk_tangents: the reference vectors of both npm ports and of the
+ * reference mikktspace.c, indexing independence, hand-derived frames,
+ * degenerate input and validation. */
 #include <config.h>
 
 #include <float.h>
@@ -176,6 +177,139 @@ START_TEST(reference_vectors)
            same_three, same_wasm);
     free(out);
     corners_free(&m);
+}
+END_TEST
+
+/* The vectors of the reference mikktspace.c itself (mikk_reference.txt):
+ * hundreds of small meshes aimed at the tail of its edge sort, each fed
+ * unindexed and compared bit for bit. Every differing corner is printed
+ * (up to a limit) before the test fails, so one run shows how far apart the
+ * two are. */
+typedef struct ref_set {
+    size_t meshes, corners;
+    size_t *first, *count; /* per mesh: its first corner and its corner count */
+    size_t *declared;      /* per mesh: the count its header states */
+    char (*kind)[32];
+    corners c;             /* c.three holds the reference's tangents */
+} ref_set;
+
+static void load_reference_set(ref_set *r)
+{
+    char path[512], line[512];
+    size_t mesh_cap = 0, m = (size_t)-1, c = 0;
+    FILE *f;
+    memset(r, 0, sizeof *r);
+    snprintf(path, sizeof path, "%s/mikk_reference.txt", TBN_TEST_DATA);
+    f = fopen(path, "r");
+    ck_assert_msg(f != NULL, "cannot open %s", path);
+    while (fgets(line, sizeof line, f)) {
+        if (strncmp(line, "# mesh ", 7) == 0)
+            mesh_cap++;
+        else if (line[0] != '#')
+            r->corners++;
+    }
+    ck_assert(mesh_cap > 0);
+    corners_alloc(&r->c, r->corners);
+    r->first = calloc(mesh_cap, sizeof *r->first);
+    r->count = calloc(mesh_cap, sizeof *r->count);
+    r->declared = calloc(mesh_cap, sizeof *r->declared);
+    r->kind = calloc(mesh_cap, sizeof *r->kind);
+    ck_assert(r->first && r->count && r->declared && r->kind);
+    rewind(f);
+    while (fgets(line, sizeof line, f)) {
+        unsigned v[12], number;
+        size_t declared;
+        int k;
+        if (strncmp(line, "# mesh ", 7) == 0) {
+            if (m != (size_t)-1)
+                ck_assert_msg(r->count[m] == r->declared[m], "mesh %zu: %zu corners, header says %zu", m, r->count[m],
+                              r->declared[m]);
+            m++;
+            ck_assert_int_eq(sscanf(line, "# mesh %u %31s %zu corners", &number, r->kind[m], &declared), 3);
+            ck_assert_msg(number == m && declared % 3 == 0 && declared > 0, "mesh header: %s", line);
+            r->kind[m][strcspn(r->kind[m], ":")] = 0;
+            r->first[m] = c;
+            r->count[m] = 0;
+            r->declared[m] = declared;
+            continue;
+        }
+        if (line[0] == '#')
+            continue;
+        ck_assert_msg(m != (size_t)-1, "corner before the first mesh header");
+        ck_assert_int_eq(sscanf(line, "%x %x %x %x %x %x %x %x %x %x %x %x", &v[0], &v[1], &v[2], &v[3], &v[4], &v[5],
+                                &v[6], &v[7], &v[8], &v[9], &v[10], &v[11]), 12);
+        for (k = 0; k < 3; k++) {
+            r->c.p[3 * c + k] = float_from_bits(v[k]);
+            r->c.nrm[3 * c + k] = float_from_bits(v[3 + k]);
+        }
+        r->c.uv[2 * c] = float_from_bits(v[6]);
+        r->c.uv[2 * c + 1] = float_from_bits(v[7]);
+        for (k = 0; k < 4; k++)
+            r->c.three[4 * c + k] = float_from_bits(v[8 + k]);
+        r->count[m]++;
+        c++;
+    }
+    fclose(f);
+    ck_assert(m != (size_t)-1 && r->count[m] == r->declared[m]);
+    r->meshes = m + 1;
+    ck_assert(c == r->corners);
+}
+
+static void free_reference_set(ref_set *r)
+{
+    corners_free(&r->c);
+    free(r->first);
+    free(r->count);
+    free(r->declared);
+    free(r->kind);
+}
+
+START_TEST(reference_source_vectors)
+{
+    enum { PRINT_LIMIT = 200 };
+    ref_set r;
+    size_t m, printed = 0, identical = 0, differing_meshes = 0;
+    load_reference_set(&r);
+    for (m = 0; m < r.meshes; m++) {
+        size_t n = r.count[m], c, first = r.first[m], differing = 0;
+        tbn_mesh mesh;
+        float *out = malloc(n * 4 * sizeof(float));
+        ck_assert_ptr_nonnull(out);
+        memset(&mesh, 0, sizeof mesh);
+        mesh.positions = r.c.p + 3 * first;
+        mesh.normals = r.c.nrm + 3 * first;
+        mesh.texcoords = r.c.uv + 2 * first;
+        mesh.vertex_count = n;
+        ASSERT_STATUS(run_mikk(&mesh, out), TBN_OK);
+        for (c = 0; c < n; c++) {
+            const float *a = out + 4 * c, *b = r.c.three + 4 * (first + c);
+            int k, same = 1;
+            for (k = 0; k < 4; k++)
+                if (bits_of(a[k]) != bits_of(b[k]))
+                    same = 0;
+            identical += (size_t)same;
+            if (same)
+                continue;
+            differing++;
+            if (printed++ < PRINT_LIMIT)
+                printf("mikk reference mesh %zu (%s) corner %zu: libtbn %08x %08x %08x %08x (%.9g %.9g %.9g %g), "
+                       "reference %08x %08x %08x %08x (%.9g %.9g %.9g %g)\n",
+                       m, r.kind[m], c, (unsigned)bits_of(a[0]), (unsigned)bits_of(a[1]), (unsigned)bits_of(a[2]),
+                       (unsigned)bits_of(a[3]), (double)a[0], (double)a[1], (double)a[2], (double)a[3],
+                       (unsigned)bits_of(b[0]), (unsigned)bits_of(b[1]), (unsigned)bits_of(b[2]),
+                       (unsigned)bits_of(b[3]), (double)b[0], (double)b[1], (double)b[2], (double)b[3]);
+        }
+        if (differing)
+            printf("mikk reference mesh %zu (%s): %zu of %zu corners differ\n", m, r.kind[m], differing, n);
+        differing_meshes += differing != 0;
+        free(out);
+    }
+    printf("mikk reference.c  %zu meshes, %zu corners: %zu bit-identical; %zu meshes differ\n", r.meshes, r.corners,
+           identical, differing_meshes);
+    fflush(stdout); /* a failing check ends the test's process without flushing */
+    ck_assert_msg(identical == r.corners, "%zu of %zu corners in %zu of %zu meshes differ from the reference",
+                  r.corners - identical, r.corners, differing_meshes, r.meshes);
+    free_reference_set(&r);
 }
 END_TEST
 
@@ -860,6 +994,7 @@ static Suite *mikk_suite(void)
     tcase_set_timeout(core, 60);
     tcase_set_timeout(limits, 60);
     tcase_add_loop_test(core, reference_vectors, 0, nvec);
+    tcase_add_test(core, reference_source_vectors);
     tcase_add_loop_test(core, indexing_does_not_matter, 0, nvec);
     tcase_add_loop_test(core, simd_matches_scalar, 0, nvec + 2);
     tcase_add_test(core, planar_quad_follows_u);
