@@ -107,6 +107,26 @@ AS_IF([test "x$tbn_have_nvtt" = xyes],
 AS_IF([test "x$tbn_have_assimp" = xyes],
       [AC_DEFINE([TBN_HAVE_ASSIMP], [1], [Define to 1 to bench against Assimp.])])
 
+# The reference mikktspace.c as a bench peer: not packaged anywhere, so the
+# caller names a checkout of it. It is compiled into tbn-bench alone, never
+# into the library.
+AC_ARG_WITH([mikktspace],
+  [AS_HELP_STRING([--with-mikktspace=DIR],
+                  [bench tbn_mikk_tangents against the reference mikktspace.c and mikktspace.h in DIR
+                   (compiled into tbn-bench only)])],
+  [], [with_mikktspace=no])
+tbn_have_mikktspace=no
+AS_CASE([$with_mikktspace],
+  [no|""], [],
+  [yes], [AC_MSG_ERROR([--with-mikktspace needs the directory that holds mikktspace.c and mikktspace.h])],
+  [AS_IF([test -f "$with_mikktspace/mikktspace.c" && test -f "$with_mikktspace/mikktspace.h"], [],
+         [AC_MSG_ERROR([--with-mikktspace=$with_mikktspace: no mikktspace.c and mikktspace.h there])])
+   MIKKTSPACE_DIR=`cd "$with_mikktspace" && pwd`
+   tbn_have_mikktspace=yes
+   AC_DEFINE([TBN_HAVE_MIKKTSPACE], [1], [Define to 1 to bench against the reference mikktspace.c.])])
+AC_SUBST([MIKKTSPACE_DIR])
+AM_CONDITIONAL([HAVE_MIKKTSPACE], [test "x$tbn_have_mikktspace" = xyes])
+
 AC_SUBST([pkgconfigdir], ['${libdir}/pkgconfig'])
 AC_CONFIG_FILES([Makefile tbn.pc])
 AC_OUTPUT
@@ -118,5 +138,5 @@ AC_MSG_NOTICE([
   SIMD:         $enable_simd
   C++ tests:    $tbn_have_cxx
   tbn command:  $tbn_have_png (libpng)
-  bench peers:  meshoptimizer $tbn_have_meshopt, NVTT $tbn_have_nvtt, Assimp $tbn_have_assimp
+  bench peers:  meshoptimizer $tbn_have_meshopt, NVTT $tbn_have_nvtt, Assimp $tbn_have_assimp, mikktspace.c $tbn_have_mikktspace
 ])

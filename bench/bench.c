@@ -104,6 +104,11 @@ static void print_ratio(char *out, size_t n, double reference_ns, double ns)
 
 double bench_run(bench_ctx *ctx, const bench_row *row, bench_fn fn, void *arg)
 {
+    return bench_run_note(ctx, row, fn, arg, NULL);
+}
+
+double bench_run_note(bench_ctx *ctx, const bench_row *row, bench_fn fn, void *arg, const char *note)
+{
     enum { MAX_SAMPLES = 15 };
     double samples[MAX_SAMPLES], start, elapsed, median, best, per_item, rate, gbps;
     double target = ctx->quick ? 2e6 : 4e7; /* ns per sample */
@@ -155,12 +160,12 @@ double bench_run(bench_ctx *ctx, const bench_row *row, bench_fn fn, void *arg)
     rate = row->items / median * 1e9;
     gbps = row->bytes / median;
     if (ctx->csv)
-        printf("%s,%s,%s,%.6g,%s,%.4f,%.4f,%.3f,%s,%s\n", row->group, row->size, row->candidate, rate,
-               row->unit, per_item, best / row->items, gbps, vs_memcpy, vs_libtbn);
+        printf("%s,%s,%s,%.6g,%s,%.4f,%.4f,%.3f,%s,%s,%s\n", row->group, row->size, row->candidate, rate,
+               row->unit, per_item, best / row->items, gbps, vs_memcpy, vs_libtbn, note ? note : "");
     else
-        printf("%-38s %-16s %-14s %9.2f M%-6s/s %9.3f %9.3f %7.2f %7s %7s\n", row->group, row->size,
+        printf("%-38s %-16s %-14s %9.2f M%-6s/s %9.3f %9.3f %7.2f %7s %7s%s%s\n", row->group, row->size,
                row->candidate, rate / 1e6, row->unit, per_item, best / row->items, gbps, vs_memcpy,
-               vs_libtbn);
+               vs_libtbn, note ? "  " : "", note ? note : "");
     fflush(stdout);
     return median;
 }

@@ -36,6 +36,11 @@ typedef struct bench_row {
  * reference for the rows after it. */
 double bench_run(bench_ctx *ctx, const bench_row *row, bench_fn fn, void *arg);
 
+/* bench_run with a note printed at the end of the row (the CSV's last field),
+ * e.g. how much of a peer's output agrees with libtbn's. The note holds no
+ * comma. */
+double bench_run_note(bench_ctx *ctx, const bench_row *row, bench_fn fn, void *arg, const char *note);
+
 /* Times memcpy of bytes bytes as the group's bandwidth reference
  * (candidate "memcpy"); items and unit as for the group's other rows. */
 double bench_memcpy(bench_ctx *ctx, const char *group, const char *size, double items,

@@ -1,7 +1,8 @@
 /* tbn_mikk_tangents on a curved, indexed grid, triangles in scan order and
- * shuffled. The peers (mikktspace.c, meshoptimizer's generateTangents) are not
- * packaged here at a version that has MikkTSpace tangents; doc/benchmarks.md
- * gives their figures, measured on the same meshes outside the tree. */
+ * shuffled. The reference mikktspace.c is a peer when configure was given
+ * --with-mikktspace=DIR; meshoptimizer is not packaged here at a version that
+ * has generateTangents, so doc/benchmarks.md gives its figures, measured on
+ * the same meshes outside the tree. */
 #include "bench.h"
 
 #include <math.h>
@@ -9,6 +10,10 @@
 #include <string.h>
 
 #include "mikk_internal.h"
+
+#ifdef TBN_HAVE_MIKKTSPACE
+#include "mikktspace.h"
+#endif
 
 typedef struct mikk_input {
     tbn_mesh mesh;
@@ -24,6 +29,103 @@ static void run_mikk(void *arg)
     (void)tbni_mikk_tangents_path(&in->mesh, in->out, in->scratch, in->scratch_size, in->level);
     bench_sink(in->out, in->mesh.index_count * 4 * sizeof(float));
 }
+
+#ifdef TBN_HAVE_MIKKTSPACE
+/* The reference through the thinnest interface it accepts: triangles only,
+ * each callback one indexed load or store, so the row times the reference's
+ * own work and its callback overhead, as any caller of it pays. */
+typedef struct reference_input {
+    const float *p, *n, *uv;
+    const uint32_t *idx;
+    int faces;
+    float *out;
+} reference_input;
+
+static int reference_faces(const SMikkTSpaceContext *ctx)
+{
+    return ((const reference_input *)ctx->m_pUserData)->faces;
+}
+
+static int reference_face_size(const SMikkTSpaceContext *ctx, const int face)
+{
+    (void)ctx;
+    (void)face;
+    return 3;
+}
+
+static void reference_position(const SMikkTSpaceContext *ctx, float out[], const int face, const int vert)
+{
+    const reference_input *in = (const reference_input *)ctx->m_pUserData;
+    memcpy(out, in->p + 3 * (size_t)in->idx[3 * (size_t)face + (size_t)vert], 3 * sizeof(float));
+}
+
+static void reference_normal(const SMikkTSpaceContext *ctx, float out[], const int face, const int vert)
+{
+    const reference_input *in = (const reference_input *)ctx->m_pUserData;
+    memcpy(out, in->n + 3 * (size_t)in->idx[3 * (size_t)face + (size_t)vert], 3 * sizeof(float));
+}
+
+static void reference_texcoord(const SMikkTSpaceContext *ctx, float out[], const int face, const int vert)
+{
+    const reference_input *in = (const reference_input *)ctx->m_pUserData;
+    memcpy(out, in->uv + 2 * (size_t)in->idx[3 * (size_t)face + (size_t)vert], 2 * sizeof(float));
+}
+
+static void reference_store(const SMikkTSpaceContext *ctx, const float t[], const float sign, const int face,
+                            const int vert)
+{
+    const reference_input *in = (const reference_input *)ctx->m_pUserData;
+    float *o = in->out + 4 * (3 * (size_t)face + (size_t)vert);
+    o[0] = t[0];
+    o[1] = t[1];
+    o[2] = t[2];
+    o[3] = sign;
+}
+
+static void run_reference(void *arg)
+{
+    reference_input *in = (reference_input *)arg;
+    SMikkTSpaceInterface iface;
+    SMikkTSpaceContext ctx;
+    memset(&iface, 0, sizeof iface);
+    iface.m_getNumFaces = reference_faces;
+    iface.m_getNumVerticesOfFace = reference_face_size;
+    iface.m_getPosition = reference_position;
+    iface.m_getNormal = reference_normal;
+    iface.m_getTexCoord = reference_texcoord;
+    iface.m_setTSpaceBasic = reference_store;
+    ctx.m_pInterface = &iface;
+    ctx.m_pUserData = in;
+    (void)genTangSpaceDefault(&ctx);
+    bench_sink(in->out, (size_t)in->faces * 12 * sizeof(float));
+}
+
+/* Times the reference on the mesh libtbn just ran and counts the corners whose
+ * four floats are bit-identical to libtbn's (ours). */
+static void bench_reference(bench_ctx *ctx, const bench_row *libtbn_row, const float *p, const float *n,
+                            const float *uv, const uint32_t *idx, size_t tris, const float *ours)
+{
+    reference_input in;
+    bench_row row = *libtbn_row;
+    size_t c, identical = 0;
+    char note[96];
+    in.p = p;
+    in.n = n;
+    in.uv = uv;
+    in.idx = idx;
+    in.faces = (int)tris;
+    in.out = (float *)bench_alloc(tris * 48);
+    /* One run before timing, for the note that goes on the row. */
+    run_reference(&in);
+    for (c = 0; c < 3 * tris; c++)
+        identical += memcmp(in.out + 4 * c, ours + 4 * c, 16) == 0;
+    snprintf(note, sizeof note, "%zu of %zu corners bit-identical to libtbn", identical, 3 * tris);
+    row.candidate = "mikktspace.c";
+    bench_run_note(ctx, &row, run_reference, &in, note);
+    bench_check(ctx, identical == 3 * tris, "mikk tangents: libtbn bit-identical to mikktspace.c");
+    bench_free(in.out);
+}
+#endif
 
 /* A height-field grid of side x side quads: z = 0.05 sin(10x) cos(7y), its
  * analytic normals, and UVs with a slight shear so tangents vary. */
@@ -129,6 +231,10 @@ void bench_mikk(bench_ctx *ctx)
                     ok = 0;
             }
             bench_check(ctx, ok, "mikk tangents: SIMD equals scalar, unit, tangent to N, w = +1");
+#ifdef TBN_HAVE_MIKKTSPACE
+            row.candidate = "libtbn";
+            bench_reference(ctx, &row, p, n, uv, idx, tris, check);
+#endif
             bench_free(p);
             bench_free(n);
             bench_free(uv);

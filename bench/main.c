@@ -91,7 +91,7 @@ int main(int argc, char **argv)
     printf("# single thread; inputs touched before timing; median of 9 samples, 3 with --quick (min beside it);\n"
            "# x memcpy = time / time of a memcpy moving the same bytes; x libtbn = time / libtbn's time\n");
     if (ctx.csv)
-        printf("group,size,candidate,items_per_s,unit,ns_per_item_median,ns_per_item_min,gb_per_s,x_memcpy,x_libtbn\n");
+        printf("group,size,candidate,items_per_s,unit,ns_per_item_median,ns_per_item_min,gb_per_s,x_memcpy,x_libtbn,note\n");
     else
         printf("%-38s %-16s %-14s %16s %9s %9s %7s %7s %7s\n", "group", "size", "candidate", "rate",
                "ns/item", "min", "GB/s", "xmemcpy", "xlibtbn");
