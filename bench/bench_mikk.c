@@ -171,7 +171,7 @@ void bench_mikk(bench_ctx *ctx)
 {
     static const size_t full_sizes[] = { 10000, 100000, 1000000 };
     const char *group = "mikk_tangents";
-    size_t s, nsizes = bench_quick(ctx) ? 1 : 3;
+    size_t s, nsizes = bench_quick(ctx) || bench_size_override(ctx) ? 1 : 3;
     uint64_t rng = 4242;
     int shuffle;
     if (!bench_selected(ctx, group))
