@@ -204,7 +204,7 @@ typedef struct fan_spec {
 static vtx rim_vertex(int i, int count, int closed, int mirrored, float jitter)
 {
     double span = closed ? 6.283185307179586 : 3.9;
-    double a = span * (double)i / (closed ? count : count - 1) + jitter;
+    double a = span * (double)i / (closed ? count : count - 1) + (double)jitter;
     float x = (float)cos(a), y = (float)sin(a), r = 0.4f;
     float u = 0.5f + r * x, v = 0.5f + r * (mirrored ? -y : y);
     return make(x, y, -1.5f + 3.0f * (float)i / (float)count, 0.5f * x, 0.5f * y, 1.0f, u, v);

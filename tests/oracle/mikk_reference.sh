@@ -16,7 +16,12 @@ fi
 here=$(cd "$(dirname "$0")" && pwd)
 ref=$(cd "$1" && pwd)
 out=${2:-$(cd "$here/.." && pwd)/data/mikk_reference.txt}
-commit=${MIKK_COMMIT:-$(git -C "$ref" rev-parse HEAD 2>/dev/null || echo unknown)}
+# Only DIR's own repository counts, not one that DIR happens to lie inside.
+commit=${MIKK_COMMIT:-}
+if [ -z "$commit" ] && [ "$(git -C "$ref" rev-parse --show-toplevel 2>/dev/null)" = "$ref" ]; then
+	commit=$(git -C "$ref" rev-parse HEAD)
+fi
+commit=${commit:-unknown}
 cc=${CC:-cc}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT INT TERM
