@@ -83,6 +83,7 @@ enum { REF_CELLS = 2048 };
 typedef struct ref_vert {
     float p[3];
     uint32_t corner;
+    uint32_t vertex; /* the corner's welded vertex (class) */
 } ref_vert;
 
 /* ---- Scratch layout ---- */
@@ -948,12 +949,12 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
         size_t l;
         memcpy(mn, v[lo].p, sizeof mn);
         memcpy(mx, v[lo].p, sizeof mx);
+        /* The reference's "if (min > p) min = p", written as a select. */
         for (l = lo + 1; l <= hi; l++)
             for (k = 0; k < 3; k++) {
-                if (mn[k] > v[l].p[k])
-                    mn[k] = v[l].p[k];
-                if (mx[k] < v[l].p[k])
-                    mx[k] = v[l].p[k];
+                float q = v[l].p[k];
+                mn[k] = q < mn[k] ? q : mn[k];
+                mx[k] = mx[k] < q ? q : mx[k];
             }
         if (mx[1] - mn[1] > mx[0] - mn[0] && mx[1] - mn[1] > mx[2] - mn[2])
             ch = 1;
@@ -962,7 +963,7 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
         sep = 0.5f * (mx[ch] + mn[ch]);
         if (isfinite(sep) && (sep >= mx[ch] || sep <= mn[ch])) {
             for (l = lo; l <= hi; l++) {
-                uint32_t *key = corner_class(x, v[l].corner);
+                uint32_t *key = x->vclass + v[l].vertex;
                 if (*key == NONE)
                     *key = v[l].corner;
             }
@@ -1064,6 +1065,7 @@ static void ref_indices(mikk_ctx *x)
         r = x->order + cells[ref_cell(lo[ch], hi[ch], p[ch])]++;
         memcpy(r->p, p, sizeof p);
         r->corner = (uint32_t)c;
+        r->vertex = x->tri[c / 3].w[c % 3];
     }
     /* cells[i] is now where cell i ends. */
     for (i = 0; i < REF_CELLS; i++) {
