@@ -2,7 +2,11 @@
  * SIZE_MAX, indices at and past the end, all-NaN and all-degenerate meshes, a
  * NaN in one vertex of a large mesh, and enum values out of range. Every call
  * either succeeds with finite output or fails with its outputs untouched
- * (checked with guard bytes around every output). */
+ * (checked with guard bytes around every output). Topology that makes a
+ * naive edge pairing or tangent split quadratic (one triangle repeated, a
+ * million triangles on one edge or around one vertex) must finish within a
+ * Check timeout of 2 s at a million triangles: a timeout, not a timing test.
+ * TBN_HOSTILE_TRIANGLES sets another size (for runs under valgrind). */
 #include <config.h>
 
 #include <stdint.h>
@@ -346,10 +350,159 @@ START_TEST(enums_out_of_range)
 }
 END_TEST
 
+/* ---- Topology ---- */
+
+static size_t hostile_triangles(void)
+{
+    const char *env = getenv("TBN_HOSTILE_TRIANGLES");
+    return env && atol(env) > 0 ? (size_t)atol(env) : 1000000;
+}
+
+/* A planar mesh: positions in z = 0, normals +z, UVs the positions' (x, y)
+ * scaled into [0, 1]. dP/du is then +x everywhere, so every MikkTSpace tangent
+ * is (1, 0, 0) whatever the grouping, and w is +1 exactly where the corner's
+ * triangle winds counter-clockwise in the plane. */
+typedef struct planar_mesh {
+    float *p, *n, *uv;
+    uint32_t *indices;
+    size_t vertices, triangles;
+} planar_mesh;
+
+static void planar_alloc(planar_mesh *m, size_t vertices, size_t triangles)
+{
+    size_t v;
+    m->vertices = vertices;
+    m->triangles = triangles;
+    m->p = malloc(vertices * 3 * sizeof(float));
+    m->n = malloc(vertices * 3 * sizeof(float));
+    m->uv = malloc(vertices * 2 * sizeof(float));
+    m->indices = malloc(triangles * 3 * sizeof(uint32_t));
+    ck_assert(m->p && m->n && m->uv && m->indices);
+    for (v = 0; v < vertices; v++) {
+        m->n[3 * v] = 0.0f;
+        m->n[3 * v + 1] = 0.0f;
+        m->n[3 * v + 2] = 1.0f;
+    }
+}
+
+static void planar_place(planar_mesh *m, size_t v, double x, double y)
+{
+    m->p[3 * v] = (float)x;
+    m->p[3 * v + 1] = (float)y;
+    m->p[3 * v + 2] = 0.0f;
+    m->uv[2 * v] = (float)(0.5 + 0.25 * x);
+    m->uv[2 * v + 1] = (float)(0.5 + 0.25 * y);
+}
+
+/* Runs tbn_mikk_tangents and checks every corner against the closed form. */
+static void planar_check(planar_mesh *m)
+{
+    tbn_mesh mesh = { m->p, 0, m->n, 0, m->uv, 0, m->vertices, m->indices, 3 * m->triangles };
+    size_t size = tbn_mikk_scratch_size(&mesh), c, bad = 0, first = 0;
+    void *scratch = malloc(size);
+    float *out = malloc(3 * m->triangles * 4 * sizeof(float));
+    ck_assert(size > 0 && scratch && out);
+    ASSERT_STATUS(tbn_mikk_tangents(&mesh, out, scratch, size), TBN_OK);
+    /* One assertion at the end: Check records every assertion it passes. */
+    for (c = 0; c < 3 * m->triangles; c++) {
+        const uint32_t *t = m->indices + 3 * (c / 3);
+        const float *a = m->p + 3 * t[0], *b = m->p + 3 * t[1], *d = m->p + 3 * t[2];
+        double area = ((double)b[0] - (double)a[0]) * ((double)d[1] - (double)a[1]) -
+                      ((double)b[1] - (double)a[1]) * ((double)d[0] - (double)a[0]);
+        const float *o = out + 4 * c;
+        if (!(fabs((double)o[0] - 1.0) < 1e-5 && fabs((double)o[1]) < 1e-5 && fabs((double)o[2]) < 1e-5) ||
+            o[3] != (area > 0 ? 1.0f : -1.0f)) {
+            if (bad++ == 0)
+                first = c;
+        }
+    }
+    ck_assert_msg(bad == 0, "%zu corners wrong, the first %zu: (%g, %g, %g, %g)", bad, first,
+                  (double)out[4 * first], (double)out[4 * first + 1], (double)out[4 * first + 2],
+                  (double)out[4 * first + 3]);
+    free(scratch);
+    free(out);
+    free(m->p);
+    free(m->n);
+    free(m->uv);
+    free(m->indices);
+}
+
+START_TEST(one_triangle_repeated)
+{
+    planar_mesh m;
+    size_t t, n = hostile_triangles();
+    planar_alloc(&m, 3, n);
+    planar_place(&m, 0, 0, 0);
+    planar_place(&m, 1, 1, 0);
+    planar_place(&m, 2, 0, 1);
+    for (t = 0; t < n; t++) {
+        m.indices[3 * t] = 0;
+        m.indices[3 * t + 1] = 1;
+        m.indices[3 * t + 2] = 2;
+    }
+    planar_check(&m);
+}
+END_TEST
+
+START_TEST(three_vertices_in_every_winding)
+{
+    static const uint32_t orders[6][3] = { { 0, 1, 2 }, { 1, 2, 0 }, { 2, 0, 1 }, { 0, 2, 1 }, { 2, 1, 0 }, { 1, 0, 2 } };
+    planar_mesh m;
+    size_t t, n = hostile_triangles();
+    uint64_t state = 0x2545F4914F6CDD1Dull;
+    planar_alloc(&m, 3, n);
+    planar_place(&m, 0, 0, 0);
+    planar_place(&m, 1, 1, 0);
+    planar_place(&m, 2, 0, 1);
+    for (t = 0; t < n; t++) {
+        state = state * 6364136223846793005ull + 1442695040888963407ull;
+        memcpy(m.indices + 3 * t, orders[(state >> 33) % 6], sizeof orders[0]);
+    }
+    planar_check(&m);
+}
+END_TEST
+
+START_TEST(every_triangle_on_one_edge)
+{
+    planar_mesh m;
+    size_t t, n = hostile_triangles();
+    planar_alloc(&m, n + 2, n);
+    planar_place(&m, 0, 0, 0);
+    planar_place(&m, 1, 1, 0);
+    for (t = 0; t < n; t++) {
+        /* Apexes on both sides of the edge, in both windings. */
+        double side = (t & 2) ? -1.0 : 1.0;
+        planar_place(&m, 2 + t, (double)t / (double)n, side * (0.5 + (double)t / (double)n));
+        m.indices[3 * t] = (t & 1) ? 1 : 0;
+        m.indices[3 * t + 1] = (t & 1) ? 0 : 1;
+        m.indices[3 * t + 2] = (uint32_t)(2 + t);
+    }
+    planar_check(&m);
+}
+END_TEST
+
+START_TEST(every_triangle_around_one_vertex)
+{
+    const double pi = 3.14159265358979323846;
+    planar_mesh m;
+    size_t v, t, n = hostile_triangles();
+    planar_alloc(&m, n + 1, n);
+    planar_place(&m, 0, 0, 0);
+    for (v = 1; v <= n; v++)
+        planar_place(&m, v, cos(2 * pi * (double)v / (double)n), sin(2 * pi * (double)v / (double)n));
+    for (t = 0; t < n; t++) {
+        m.indices[3 * t] = 0;
+        m.indices[3 * t + 1] = (uint32_t)(1 + t);
+        m.indices[3 * t + 2] = (uint32_t)(1 + (t + 1) % n);
+    }
+    planar_check(&m);
+}
+END_TEST
+
 static Suite *hostile_suite(void)
 {
     Suite *s = suite_create("hostile");
-    TCase *limits = tcase_create("limits");
+    TCase *limits = tcase_create("limits"), *topology;
     tcase_set_timeout(limits, 60);
     tcase_add_test(limits, mesh_sizes_that_overflow);
     tcase_add_test(limits, mesh_strides);
@@ -360,6 +513,13 @@ static Suite *hostile_suite(void)
     tcase_add_test(limits, encoding_sizes_that_overflow);
     tcase_add_test(limits, enums_out_of_range);
     suite_add_tcase(s, limits);
+    topology = tcase_create("topology");
+    tcase_set_timeout(topology, 2);
+    tcase_add_test(topology, one_triangle_repeated);
+    tcase_add_test(topology, three_vertices_in_every_winding);
+    tcase_add_test(topology, every_triangle_on_one_edge);
+    tcase_add_test(topology, every_triangle_around_one_vertex);
+    suite_add_tcase(s, topology);
     return s;
 }
 
