@@ -945,17 +945,21 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
     size_t stack[2 * 64], top = 0, lo = 0, hi = n - 1;
     for (;;) {
         float mn[3], mx[3], sep;
-        int ch = 0, k;
+        float mn0 = v[lo].p[0], mn1 = v[lo].p[1], mn2 = v[lo].p[2], mx0 = mn0, mx1 = mn1, mx2 = mn2;
+        int ch = 0;
         size_t l;
-        memcpy(mn, v[lo].p, sizeof mn);
-        memcpy(mx, v[lo].p, sizeof mx);
-        /* The reference's "if (min > p) min = p", written as a select. */
-        for (l = lo + 1; l <= hi; l++)
-            for (k = 0; k < 3; k++) {
-                float q = v[l].p[k];
-                mn[k] = q < mn[k] ? q : mn[k];
-                mx[k] = mx[k] < q ? q : mx[k];
-            }
+        /* The reference's "if (min > p) min = p", as selects on registers. */
+        for (l = lo + 1; l <= hi; l++) {
+            float q0 = v[l].p[0], q1 = v[l].p[1], q2 = v[l].p[2];
+            mn0 = q0 < mn0 ? q0 : mn0;
+            mn1 = q1 < mn1 ? q1 : mn1;
+            mn2 = q2 < mn2 ? q2 : mn2;
+            mx0 = mx0 < q0 ? q0 : mx0;
+            mx1 = mx1 < q1 ? q1 : mx1;
+            mx2 = mx2 < q2 ? q2 : mx2;
+        }
+        mn[0] = mn0, mn[1] = mn1, mn[2] = mn2;
+        mx[0] = mx0, mx[1] = mx1, mx[2] = mx2;
         if (mx[1] - mn[1] > mx[0] - mn[0] && mx[1] - mn[1] > mx[2] - mn[2])
             ch = 1;
         else if (mx[2] - mn[2] > mx[0] - mn[0])
