@@ -7,9 +7,9 @@
 #ifndef TBN_BASIS_INTERNAL_H
 #define TBN_BASIS_INTERNAL_H
 
-#include <float.h>
-
 #include "internal.h"
+
+#include <float.h>
 
 /* Solves Q1 = s1 T + t1 B, Q2 = s2 T + t2 B in double and rounds T and B to
  * float. Returns false, writing nothing, when tbn_triangle_basis reports

@@ -13,8 +13,8 @@
  * This file holds the public entry points and the scalar reference. The SIMD
  * kernels (encode_sse2.c, encode_avx2.c, both built from encode_kernels.c)
  * repeat its arithmetic operation for operation, so every path writes the same
- * bits; the library is built with -ffp-contract=off so that no compiler fuses
- * a multiply and an add on one path and not on another.
+ * bits (lib/internal.h keeps compilers from fusing a multiply and an add on
+ * one path and not on another).
  */
 #include "encode_internal.h"
 

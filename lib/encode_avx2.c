@@ -3,9 +3,9 @@
  * when tbni_have_avx2() says the CPU runs them. The arithmetic is
  * encode_kernels.c, shared with the SSE2 build; this file supplies the
  * vector operations and the layout changes. Although the target includes FMA
- * (the library's AVX2 convention), no multiply-add is fused: the library is
- * compiled with -ffp-contract=off and the kernels use separate multiplies and
- * adds, which is what keeps them bit-identical to the scalar reference.
+ * (the library's AVX2 convention), no multiply-add is fused: the kernels use
+ * separate multiplies and adds and lib/internal.h turns contraction off, which
+ * is what keeps them bit-identical to the scalar reference.
  */
 #include "encode_internal.h"
 

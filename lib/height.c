@@ -21,11 +21,6 @@
 
 #include <float.h>
 
-#if defined(__clang__)
-/* The reference must round each operation, as the vector kernels do. */
-#pragma STDC FP_CONTRACT OFF
-#endif
-
 unsigned tbni_height_radius(tbn_filter filter)
 {
     return filter == TBN_FILTER_SOBEL5 ? 2u : 1u;

@@ -8,10 +8,6 @@
  */
 #include "height_internal.h"
 
-#if defined(__clang__)
-#pragma STDC FP_CONTRACT OFF
-#endif
-
 /* The per-vector helpers are inlined with a constant filter so that their
  * switch disappears; plain inline is only a hint. */
 #if defined(__GNUC__) || defined(__clang__)

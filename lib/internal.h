@@ -6,6 +6,36 @@
 #ifndef TBN_INTERNAL_H
 #define TBN_INTERNAL_H
 
+/*
+ * Floating-point contraction is off for the whole translation unit, which is
+ * why this header comes first in every source file. The library's results are
+ * specified bit for bit (each SIMD kernel against its scalar reference,
+ * MikkTSpace against the reference implementation), which holds only where a
+ * multiply and an add are rounded separately on every path. Left to
+ * themselves, compilers fuse them into FMAs wherever the target has one: gcc
+ * in its default gnu dialects and under -ffp-contract=fast (inside the
+ * avx2,fma kernels, and everywhere with -march=native), clang within each
+ * expression by default. Engines compile these sources with their own flags,
+ * so the sources must say it, not the build. The FMAs the library does want
+ * are written as intrinsics, which no pragma changes.
+ *
+ * gcc ignores the STDC pragma; its optimize pragma is added to the command
+ * line's options (the -O level, -march) rather than replacing them. clang
+ * honours the STDC pragma except under -ffp-contract=fast, which fuses in the
+ * code generator whatever the source says; constrained floating-point
+ * operations are the ones it leaves alone, and exceptions(maytrap) asks for
+ * them while keeping round-to-nearest (the pragma is clang 12's; Apple
+ * numbers that clang 13). doc/internals.md says what a build may pass.
+ */
+#if defined(__clang__)
+#pragma STDC FP_CONTRACT OFF
+#if defined(__apple_build_version__) ? __clang_major__ >= 13 : __clang_major__ >= 12
+#pragma clang fp exceptions(maytrap)
+#endif
+#elif defined(__GNUC__)
+#pragma GCC optimize("fp-contract=off")
+#endif
+
 #include <config.h>
 
 #include <limits.h>

@@ -39,10 +39,6 @@
 
 #include <float.h>
 
-#if defined(__clang__)
-#pragma STDC FP_CONTRACT OFF
-#endif
-
 #define NONE UINT32_MAX
 
 #if defined(__GNUC__) || defined(__clang__)

@@ -20,7 +20,7 @@ for f in ${TBN_LIB_SOURCES:?the list of library sources}; do
 done
 for h in $harnesses; do
     # shellcheck disable=SC2086
-    "$cc" -std=c11 -g -O1 -ffp-contract=off -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
+    "$cc" -std=c11 -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=all \
         -I"$build" -I"$src/include" -I"$src/lib" "$src/tests/fuzz/fuzz_$h.c" $sources -lm \
         -o "$bin/fuzz_$h"
     corpus=$(mktemp -d)
