@@ -24,8 +24,9 @@
  * honours the STDC pragma except under -ffp-contract=fast, which fuses in the
  * code generator whatever the source says; constrained floating-point
  * operations are the ones it leaves alone, and exceptions(maytrap) asks for
- * them while keeping round-to-nearest (the pragma is clang 12's; Apple
- * numbers that clang 13). doc/internals.md says what a build may pass.
+ * them while keeping round-to-nearest, at some cost in speed in every clang
+ * build (the pragma is clang 12's; Apple numbers that clang 13).
+ * doc/internals.md says what a build may pass.
  */
 #if defined(__clang__)
 #pragma STDC FP_CONTRACT OFF
