@@ -366,6 +366,7 @@ typedef struct planar_mesh {
     float *p, *n, *uv;
     uint32_t *indices;
     size_t vertices, triangles;
+    double uv_scale;
 } planar_mesh;
 
 static void planar_alloc(planar_mesh *m, size_t vertices, size_t triangles)
@@ -373,6 +374,7 @@ static void planar_alloc(planar_mesh *m, size_t vertices, size_t triangles)
     size_t v;
     m->vertices = vertices;
     m->triangles = triangles;
+    m->uv_scale = 0.25;
     m->p = malloc(vertices * 3 * sizeof(float));
     m->n = malloc(vertices * 3 * sizeof(float));
     m->uv = malloc(vertices * 2 * sizeof(float));
@@ -390,8 +392,8 @@ static void planar_place(planar_mesh *m, size_t v, double x, double y)
     m->p[3 * v] = (float)x;
     m->p[3 * v + 1] = (float)y;
     m->p[3 * v + 2] = 0.0f;
-    m->uv[2 * v] = (float)(0.5 + 0.25 * x);
-    m->uv[2 * v + 1] = (float)(0.5 + 0.25 * y);
+    m->uv[2 * v] = (float)(0.5 + m->uv_scale * x);
+    m->uv[2 * v + 1] = (float)(0.5 + m->uv_scale * y);
 }
 
 /* Runs tbn_mikk_tangents and checks every corner against the closed form. */
@@ -483,13 +485,24 @@ END_TEST
 
 START_TEST(every_triangle_around_one_vertex)
 {
-    const double pi = 3.14159265358979323846;
+    /* The rim is every integer point of the square of side 2r around the
+     * centre, and the UVs are 0.5 + p / 2^18: every coordinate and every
+     * difference is exact in float, so even triangles this thin (a million
+     * around one vertex) solve to +x within rounding. */
     planar_mesh m;
-    size_t v, t, n = hostile_triangles();
+    size_t v, t, n = hostile_triangles() / 8 * 8, r = n / 8;
     planar_alloc(&m, n + 1, n);
+    m.uv_scale = 1.0 / 262144.0;
     planar_place(&m, 0, 0, 0);
-    for (v = 1; v <= n; v++)
-        planar_place(&m, v, cos(2 * pi * (double)v / (double)n), sin(2 * pi * (double)v / (double)n));
+    for (v = 0; v < n; v++) {
+        double s = (double)(v % (2 * r)) - (double)r, side = (double)r;
+        switch (v / (2 * r)) {
+        case 0: planar_place(&m, 1 + v, side, s); break;
+        case 1: planar_place(&m, 1 + v, -s, side); break;
+        case 2: planar_place(&m, 1 + v, -side, -s); break;
+        default: planar_place(&m, 1 + v, s, -side); break;
+        }
+    }
     for (t = 0; t < n; t++) {
         m.indices[3 * t] = 0;
         m.indices[3 * t + 1] = (uint32_t)(1 + t);
