@@ -930,6 +930,52 @@ static inline uint32_t *corner_class(const mikk_ctx *x, uint32_t c)
     return x->vclass + x->tri[c / 3].w[c % 3];
 }
 
+/* A range [lo, hi] of one of the reference's recursive splits, with the seed
+ * its quicksort hands to the range's calls. */
+typedef struct ref_range {
+    size_t lo, hi;
+    uint32_t seed;
+} ref_range;
+
+enum { REF_STACK = 64 };
+
+/* After a split of *r into [lo, ir] and [il, hi]: continues in *r with the
+ * wanted part, or the smaller of the two when both are wanted while the
+ * larger waits on the stack (so it holds at most log2(n) ranges); else pops
+ * the next range. Returns false when nothing is left (or the stack is full,
+ * which the halving rules out). */
+static bool ref_next_range(ref_range *r, ref_range *stack, size_t *top, ptrdiff_t il, ptrdiff_t ir, bool left,
+                           bool right)
+{
+    if (left && right) {
+        ref_range *wait = stack + *top;
+        if (*top == REF_STACK)
+            return false;
+        ++*top;
+        *wait = *r;
+        if ((size_t)ir - r->lo > r->hi - (size_t)il) {
+            wait->hi = (size_t)ir;
+            r->lo = (size_t)il;
+        } else {
+            wait->lo = (size_t)il;
+            r->hi = (size_t)ir;
+        }
+        return true;
+    }
+    if (left) {
+        r->hi = (size_t)ir;
+        return true;
+    }
+    if (right) {
+        r->lo = (size_t)il;
+        return true;
+    }
+    if (*top == 0)
+        return false;
+    *r = stack[--*top];
+    return true;
+}
+
 /* The reference's MergeVertsFast over one cell: split at the middle of the
  * bounding box's longest side, with its swaps, until a range's values along
  * that side no longer straddle the middle; there, each vertex's first corner
@@ -938,8 +984,12 @@ static inline uint32_t *corner_class(const mikk_ctx *x, uint32_t c)
  * at most log2(n) ranges. */
 static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
 {
-    size_t stack[2 * 64], top = 0, lo = 0, hi = n - 1;
+    ref_range stack[REF_STACK], r = { 0, n - 1, 0 };
+    size_t top = 0;
     for (;;) {
+        size_t lo = r.lo, hi = r.hi;
+        ptrdiff_t il = 0, ir = 0;
+        bool has_left = false, has_right = false;
         float mn[3], mx[3], sep;
         float mn0 = v[lo].p[0], mn1 = v[lo].p[1], mn2 = v[lo].p[2], mx0 = mn0, mx1 = mn1, mx2 = mn2;
         int ch = 0;
@@ -968,8 +1018,8 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
                     *key = v[l].corner;
             }
         } else if (isfinite(sep)) {
-            ptrdiff_t il = (ptrdiff_t)lo, ir = (ptrdiff_t)hi;
-            bool has_left, has_right;
+            il = (ptrdiff_t)lo;
+            ir = (ptrdiff_t)hi;
             while (il < ir) {
                 bool left_ready = false, right_ready = false;
                 while (!left_ready && il < ir) {
@@ -998,32 +1048,9 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
             }
             has_left = (ptrdiff_t)lo < ir;
             has_right = il < (ptrdiff_t)hi;
-            if (has_left && has_right) {
-                size_t left_size = (size_t)ir - lo, right_size = hi - (size_t)il;
-                if (left_size > right_size) {
-                    stack[top++] = lo;
-                    stack[top++] = (size_t)ir;
-                    lo = (size_t)il;
-                } else {
-                    stack[top++] = (size_t)il;
-                    stack[top++] = hi;
-                    hi = (size_t)ir;
-                }
-                continue;
-            }
-            if (has_left) {
-                hi = (size_t)ir;
-                continue;
-            }
-            if (has_right) {
-                lo = (size_t)il;
-                continue;
-            }
         }
-        if (top == 0)
+        if (!ref_next_range(&r, stack, &top, il, ir, has_left, has_right))
             return;
-        hi = stack[--top];
-        lo = stack[--top];
     }
 }
 
@@ -1111,13 +1138,14 @@ static bool holds_key(const uint64_t *a, size_t lo, size_t hi, uint32_t key)
  * input built against the reference's pivots would make it quadratic). */
 static bool ref_sort_toward_largest(uint64_t *a, size_t n, uint32_t largest)
 {
-    struct { size_t lo, hi; uint32_t seed; } stack[64];
-    size_t top = 0, lo = 0, hi = n - 1, spent = 0, budget = 64 * n + 65536;
-    uint32_t seed = REF_SORT_SEED;
+    ref_range stack[REF_STACK], r = { 0, n - 1, REF_SORT_SEED };
+    size_t top = 0, spent = 0, budget = 64 * n + 65536;
     if (n < 2)
         return true;
     for (;;) {
-        size_t count = hi - lo + 1;
+        size_t lo = r.lo, hi = r.hi, count = hi - lo + 1;
+        ptrdiff_t il = 0, ir = 0;
+        bool has_left = false, has_right = false;
         if (count == 2) {
             if (edge_key(a[lo]) > edge_key(a[hi])) {
                 uint64_t tmp = a[lo];
@@ -1126,10 +1154,10 @@ static bool ref_sort_toward_largest(uint64_t *a, size_t n, uint32_t largest)
             }
         } else {
             uint32_t pivot;
-            ptrdiff_t il = (ptrdiff_t)lo, ir = (ptrdiff_t)hi;
-            bool has_left, has_right;
-            seed = ref_next_seed(seed);
-            pivot = edge_key(a[lo + seed % (uint32_t)count]);
+            il = (ptrdiff_t)lo;
+            ir = (ptrdiff_t)hi;
+            r.seed = ref_next_seed(r.seed);
+            pivot = edge_key(a[lo + r.seed % (uint32_t)count]);
             do {
                 while (edge_key(a[il]) < pivot)
                     ++il;
@@ -1149,37 +1177,9 @@ static bool ref_sort_toward_largest(uint64_t *a, size_t n, uint32_t largest)
             /* A pivot below the largest key sends every copy of it right. */
             has_right = il < (ptrdiff_t)hi;
             has_left = (ptrdiff_t)lo < ir && pivot == largest && holds_key(a, lo, (size_t)ir, largest);
-            if (has_left && has_right) {
-                if (top == sizeof stack / sizeof stack[0])
-                    return false;
-                if ((size_t)ir - lo > hi - (size_t)il) {
-                    stack[top].lo = lo;
-                    stack[top].hi = (size_t)ir;
-                    stack[top++].seed = seed;
-                    lo = (size_t)il;
-                } else {
-                    stack[top].lo = (size_t)il;
-                    stack[top].hi = hi;
-                    stack[top++].seed = seed;
-                    hi = (size_t)ir;
-                }
-                continue;
-            }
-            if (has_right) {
-                lo = (size_t)il;
-                continue;
-            }
-            if (has_left) {
-                hi = (size_t)ir;
-                continue;
-            }
         }
-        if (top == 0)
-            return true;
-        --top;
-        lo = stack[top].lo;
-        hi = stack[top].hi;
-        seed = stack[top].seed;
+        if (!ref_next_range(&r, stack, &top, il, ir, has_left, has_right))
+            return top == 0;
     }
 }
 
