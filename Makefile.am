@@ -92,3 +92,4 @@ endif
 if HAVE_ASSIMP
 bench_tbn_bench_LDADD += $(ASSIMP_LIBS)
 endif
+include mk/texel.am

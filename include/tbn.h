@@ -16,6 +16,9 @@
  *   6. Normal encodings          tbn_encode_normals, tbn_decode_normals, tbn_oct_*
  *   7. Frames, light, bump and displacement
  *                                tbn_frame, tbn_light_to_tangent, tbn_bump_*, tbn_displace*
+ *   8. Surfaces, texel maps and normal-map spaces
+ *                                tbn_surface_point, tbn_texel_map, tbn_texel_dilate,
+ *                                tbn_object_to_tangent_map, tbn_tangent_to_object_map
  *
  * Conventions shared by every function (doc/conventions.md draws them):
  *   - Vectors are float arrays: float v[3]; tangents float t[4], xyz then w = +1 or -1.
@@ -621,6 +624,207 @@ float tbn_sample_bilinear(const tbn_image *image, float u, float v, tbn_wrap wra
  * Everything is checked before anything is written. Reentrant. */
 tbn_status tbn_displace_mesh(const tbn_mesh *mesh, const tbn_image *height, float scale, float midlevel,
                              tbn_wrap wrap_u, tbn_wrap wrap_v, float *out_positions);
+
+/* ======================================================================
+ * 8. Surfaces, texel maps and normal-map spaces
+ * ====================================================================== */
+
+/* How a renderer rebuilds the tangent frame between vertices, from the
+ * interpolated vertex normal N and tangent T (xyz, w). The three values are
+ * the conventions in use; a normal map only shades as baked when the baker
+ * and the renderer agree on one. */
+typedef enum tbn_pixel_frame {
+    TBN_PIXEL_MIKK = 0,      /* MikkTSpace's pixel shader: N and T (xyz and w) interpolated and left unnormalised,
+                                B = w (N x T), n = normalize(x T + y B + z N) */
+    TBN_PIXEL_ORTHONORMAL,   /* N and T normalised after interpolation, T made orthogonal to N (Gram-Schmidt),
+                                B = sign(w) (N x T): an orthonormal frame (engines that normalise per fragment) */
+    TBN_PIXEL_VERTEX_BITANGENT /* B = w (N x T) computed at each vertex and interpolated like N and T, all three
+                                left unnormalised (xyz of T and N as given): engines that build the bitangent in the
+                                vertex shader (xNormal's and Unity's built-in convention, Filament, O3DE) */
+} tbn_pixel_frame;
+
+/* A mesh as a renderer shades it: the mesh, its tangents and the pixel frame.
+ *   mesh: positions (for tbn_surface_point), normals and indices; texcoords
+ *     are not read by the functions that take a surface.
+ *   tangents: 4 floats each, xyz then w, tangents_stride bytes apart (0 =
+ *     packed, 16); one per vertex (tangents_per_corner = 0, as
+ *     tbn_vertex_tangents writes them: vertex_count of them) or one per
+ *     triangle corner (tangents_per_corner = 1, as tbn_mikk_tangents writes
+ *     them: index_count of them, or vertex_count when indices is NULL).
+ *   pixel_frame: the frame the renderer rebuilds (tbn_pixel_frame). */
+typedef struct tbn_surface {
+    tbn_mesh        mesh;
+    const float    *tangents;
+    size_t          tangents_stride;
+    int             tangents_per_corner;
+    tbn_pixel_frame pixel_frame;
+} tbn_surface;
+
+/* The surface at barycentric (b1, b2) of one triangle, corner 0 weighing
+ * 1 - b1 - b2, corner 1 b1 and corner 2 b2: the interpolated position, and
+ * the frame rows T (frame[0..2]), B (frame[3..5]) and N (frame[6..8]) exactly
+ * as pixel_frame rebuilds them in a shader:
+ *   TBN_PIXEL_MIKK: N = sum of the corners' weighted normals, T the same of
+ *     their tangents' xyz, w of their w; B = w (N x T). Nothing normalised.
+ *   TBN_PIXEL_ORTHONORMAL: tbn_frame of the interpolated N and T (xyz, w):
+ *     unit rows, B = sign(w) (N x T) with w < 0 giving -1 and anything else
+ *     +1, and tbn_frame's fallbacks (a zero normal gives (0, 0, 1), a tangent
+ *     with no direction off N the basis of Duff et al. 2017).
+ *   TBN_PIXEL_VERTEX_BITANGENT: B_k = w_k (N_k x T_k) at each corner k, then
+ *     N, T and B interpolated. Nothing normalised.
+ * The sums, cross products and weights are evaluated in double precision and
+ * rounded to float once, so each row is the correctly rounded value of the
+ * shader's expression on the stored floats. When a row of the MikkTSpace or
+ * vertex-bitangent frame is not finite in float (a NaN or Inf input, or a
+ * value beyond float range), the frame is the TBN_PIXEL_ORTHONORMAL one of
+ * the same interpolated N and T (scaled into range first), so finite input
+ * always gives a finite frame. Finite b1 and b2 outside [0, 1] extrapolate.
+ * Uses the mesh's positions, normals and indices; texcoords are ignored.
+ * Only the triangle's own three indices are read.
+ * Returns TBN_E_NULL when surface, positions, normals, tangents, position or
+ * frame is NULL; TBN_E_RANGE for a bad stride or an overflowing array span,
+ * a corner count that is not a multiple of 3, a triangle at or past the
+ * triangle count, an index of that triangle at or past vertex_count,
+ * tangents_per_corner other than 0 or 1, pixel_frame out of range, or a NaN
+ * or Inf b1 or b2. Writes nothing on failure. Reentrant. */
+tbn_status tbn_surface_point(const tbn_surface *surface, uint32_t triangle, float b1, float b2,
+                             float position[3], float frame[9]);
+
+/* The triangle index of a texel no triangle covers. */
+#define TBN_NO_TRIANGLE UINT32_MAX
+/* The largest width and height a texel map may have (2^20): the coverage
+ * test is exact integer arithmetic on a sub-texel grid, which fits in 64 bits
+ * up to this size. */
+#define TBN_TEXEL_MAP_MAX_SIZE 1048576u
+
+/* One texel of a texel map: the triangle whose UV footprint holds the
+ * texel's centre, and the barycentric weights of its corners 1 and 2 there
+ * (corner 0 weighs 1 - b1 - b2), ready for tbn_surface_point. */
+typedef struct tbn_texel {
+    uint32_t triangle; /* TBN_NO_TRIANGLE when no triangle covers the centre */
+    float    b1, b2;
+} tbn_texel;
+
+/* Rasterises a mesh's UV layout: rows [row_begin, row_end) of a width x
+ * height texel map, texels[r * width + c] for row r and column c, whose
+ * centre is ((c + 0.5) / width, (r + 0.5) / height) in UV (v = 0 is row 0).
+ * Threads may fill disjoint row ranges of one map at once.
+ * Coverage rules, so that the result is the same on every machine:
+ *   - UVs are snapped to a grid of 1/256 texel (round to nearest, halves away
+ *     from zero), as GPUs do, and the edge functions are evaluated exactly in
+ *     64-bit integers on the snapped corners: a centre exactly on an edge
+ *     cannot fall between two triangles through rounding.
+ *   - A centre on an edge belongs to the triangle on one side of it only, by
+ *     the top-left rule (in texel space, with rows growing downwards: a
+ *     horizontal edge above the interior, and edges on its left). A
+ *     watertight UV layout (triangles meeting along whole edges with the same
+ *     UVs) therefore covers each centre inside it exactly once, whichever way
+ *     its triangles wind; mirrored islands are covered like the others.
+ *   - Where triangles overlap, the lowest triangle index wins.
+ *   - Triangles with a NaN or Inf UV, or whose UV triangle has zero area
+ *     (before or after snapping), cover nothing.
+ *   - UVs outside [0, 1] are clipped, not wrapped: a triangle reaching past
+ *     the map covers the texels it overlaps. Corners farther than 2^21
+ *     texels from the map are first clipped against a box of that size
+ *     (in double precision), which the map lies well inside.
+ * b1 and b2 are the barycentrics of the centre in the triangle's float UVs
+ * (computed in double precision and rounded): 1 - b1 - b2, b1 and b2 weigh
+ * the corners' UVs into the centre's. A centre within 1/256 texel of an edge
+ * may see weights a little outside [0, 1] from the snapping.
+ * Reads the mesh's texcoords and indices only (positions and normals are
+ * ignored); allocates nothing, reads every index once to check it.
+ *   texels: the whole map's array (width * height texels); only rows
+ *   [row_begin, row_end) are written, every texel of them.
+ * Returns TBN_E_NULL when mesh, texcoords or texels is NULL; TBN_E_RANGE for
+ * a bad stride or span, an index out of range, a corner count that is not a
+ * multiple of 3, a zero width or height or one above TBN_TEXEL_MAP_MAX_SIZE,
+ * a map whose byte size overflows, or row_begin > row_end or row_end > height
+ * (an empty row range is valid and writes nothing). Reentrant. */
+tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
+                         uint32_t row_begin, uint32_t row_end, tbn_texel *texels);
+
+/* The exact number of scratch bytes tbn_texel_dilate needs for a width x
+ * height map: 8 * width * height + 64 (per texel the index of its nearest
+ * covered texel and one slot of the search queue, plus room to align).
+ * Returns 0 when width or height is 0 or the map has 2^32 - 1 texels or more. */
+size_t tbn_texel_dilate_scratch_size(uint32_t width, uint32_t height);
+
+/* Edge padding of a whole texel map, in place: every empty texel (triangle
+ * TBN_NO_TRIANGLE) within radius texels, in Chebyshev distance (the larger of
+ * the column and row distances), of a covered one takes the triangle of its
+ * nearest covered texel by that distance, and the barycentrics of the point
+ * of that triangle's UV footprint nearest (in UV, Euclidean) to its own
+ * centre, so that every weight is in [0, 1]. Texels farther away stay empty;
+ * covered texels are not changed.
+ * A breadth-first search from the covered texels, ring by ring, so the time
+ * is linear in the map's size whatever the radius. Ties are broken the same
+ * way on every machine: among the covered texels at the least Chebyshev
+ * distance that the search offers an empty texel (those of its neighbours one
+ * ring nearer), the one nearest in Euclidean texel distance wins, then the
+ * lowest texel index (r * width + c).
+ * A covered texel's triangle must be one of the mesh's; a triangle with NaN
+ * or Inf UVs pads with corner 0 (b1 = b2 = 0), a zero-area one with the
+ * nearest point of its longest edge.
+ *   scratch: tbn_texel_dilate_scratch_size(width, height) bytes, any alignment.
+ * Returns TBN_E_NULL when mesh, texcoords, texels or scratch is NULL (scratch
+ * only when it is needed: radius 0 reads and writes nothing beyond the
+ * checks); TBN_E_SCRATCH when scratch_size is smaller than asked;
+ * TBN_E_RANGE for a bad stride, span or index, a zero width or height, a map
+ * of 2^32 - 1 texels or more, or a texel whose triangle is neither
+ * TBN_NO_TRIANGLE nor below the mesh's triangle count. Everything is checked
+ * before anything is written. Reentrant. */
+tbn_status tbn_texel_dilate(const tbn_mesh *mesh, tbn_texel *texels, uint32_t width, uint32_t height,
+                            uint32_t radius, void *scratch, size_t scratch_size);
+
+/* Object-space normal map to tangent-space normal map, through the surface's
+ * pixel frame at each texel of a texel map (tbn_surface_point's frame at the
+ * texel's triangle and barycentrics). Rows [row_begin, row_end); only texels
+ * with a triangle are written, the others are left as they are.
+ * The tangent-space vector is the exact inverse of the pixel frame: (x, y, z)
+ * solves x T + y B + z N = n (Cramer's rule in double precision), then is
+ * normalised, so that the shader's normalize(x T + y B + z N) gives n back
+ * for every pixel frame; for TBN_PIXEL_MIKK and TBN_PIXEL_VERTEX_BITANGENT
+ * this is not the transpose [T; B; N] n, which is right only for an
+ * orthonormal frame. A frame that is singular or nearly so (|T . (B x N)| <=
+ * 2^-20 |T| |B| |N|) is replaced, in both directions, by the
+ * TBN_PIXEL_ORTHONORMAL frame of the same N and T, whose inverse is its
+ * transpose. A texel whose decoded n is zero or not finite gets (0, 0, 1).
+ *   object_map: RGB8, RGBA8, RGB16, RGBA16 (n stored as 0.5 n + 0.5, read as
+ *     2 c / max - 1) or RGB32F (n as stored); no green convention.
+ *   tangent_map: RG8, RG16, RGB8, RGBA8, RGB16, RGBA16 (unorm as above; the
+ *     two-channel formats keep x and y, and their readers rebuild
+ *     z = sqrt(1 - x^2 - y^2), so a vector with z < 0 does not survive them)
+ *     or RGB32F (the unit vector). RGBA outputs get an opaque alpha.
+ *   green: the tangent map's convention: TBN_GREEN_UP stores -y (a tangent
+ *     vector's +y is +B, which points toward increasing rows),
+ *     TBN_GREEN_DOWN stores y.
+ *   texels: the texel map, with the images' width and height.
+ * Both images must have the same width and height and must not overlap.
+ * Returns TBN_E_NULL when an argument, an image's pixels, the mesh's normals
+ * or the tangents is NULL; TBN_E_FORMAT for an image format the role does not
+ * take (an R format anywhere, a two-channel object map); TBN_E_RANGE for
+ * everything tbn_surface_point checks but the triangle and position, a green
+ * out of range, images of different sizes, overlapping images, a bad row
+ * stride, row_begin > row_end or row_end > height, or a texel in the rows
+ * whose triangle is neither TBN_NO_TRIANGLE nor below the triangle count, or
+ * whose b1 or b2 is NaN or Inf. Everything is checked before anything is
+ * written. Reentrant; positions and texcoords are not read. */
+tbn_status tbn_object_to_tangent_map(const tbn_surface *surface, const tbn_texel *texels,
+                                     const tbn_image *object_map, tbn_green green, tbn_image *tangent_map,
+                                     uint32_t row_begin, uint32_t row_end);
+
+/* The inverse of tbn_object_to_tangent_map: each texel with a triangle gets
+ * n = normalize(x T + y B + z N) (in double precision) from its tangent-space
+ * vector (x, y, z), decoded by the green convention (TBN_GREEN_UP texels
+ * have y negated) and, for RG8 and RG16, with z = sqrt(max(0, 1 - x^2 -
+ * y^2)) rebuilt. The frame, its singular fallback and the formats are those
+ * of tbn_object_to_tangent_map (here tangent_map is read and object_map
+ * written); a zero or non-finite tangent vector reads as (0, 0, 1), and a sum
+ * that is zero gives N normalised (then (0, 0, 1)). Returns as
+ * tbn_object_to_tangent_map does. */
+tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel *texels,
+                                     const tbn_image *tangent_map, tbn_green green, tbn_image *object_map,
+                                     uint32_t row_begin, uint32_t row_end);
 
 #ifdef __cplusplus
 }

@@ -38,6 +38,10 @@ typedef struct every_output {
     float sample[4];
     float displaced_mesh[EC_VERTS * 3];
     const char *strings[2];
+    tbn_texel texels[EC_MAP * EC_MAP];
+    float surface_point[12];
+    uint8_t tangent_map[EC_MAP * EC_MAP * 4];
+    uint8_t object_map[EC_MAP * EC_MAP * 4];
 } every_output;
 
 static inline void every_input_build(every_input *in)
@@ -146,13 +150,40 @@ static inline void every_call(const every_input *in, every_output *out, void *sc
     out->sample[1] = tbn_sample_bilinear(&h32, -0.1f, 1.3f, TBN_WRAP_MIRROR, TBN_WRAP_REPEAT);
     out->status[s++] = tbn_displace_mesh(&mesh, &h8, 0.1f, 0.5f, TBN_WRAP_REPEAT, TBN_WRAP_CLAMP,
                                          out->displaced_mesh);
+
+    {
+        /* The sphere's UV layout, padded; its Sobel map (n8, here read as an
+         * object-space map) into tangent space through MikkTSpace frames,
+         * and back. */
+        tbn_surface surface;
+        tbn_image tangent = { out->tangent_map, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
+        tbn_image object = { out->object_map, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
+        memset(&surface, 0, sizeof surface);
+        surface.mesh = mesh;
+        surface.tangents = out->mikk;
+        surface.tangents_per_corner = 1;
+        surface.pixel_frame = TBN_PIXEL_MIKK;
+        out->status[s++] = tbn_texel_map(&mesh, EC_MAP, EC_MAP, 0, EC_MAP / 3, out->texels);
+        out->status[s++] = tbn_texel_map(&mesh, EC_MAP, EC_MAP, EC_MAP / 3, EC_MAP, out->texels);
+        out->status[s++] = tbn_texel_dilate(&mesh, out->texels, EC_MAP, EC_MAP, 2, scratch, scratch_size);
+        (void)tbn_texel_dilate_scratch_size(EC_MAP, EC_MAP);
+        out->status[s++] = tbn_surface_point(&surface, 17, 0.25f, 0.5f, out->surface_point, out->surface_point + 3);
+        out->status[s++] = tbn_object_to_tangent_map(&surface, out->texels, &n8, TBN_GREEN_UP, &tangent, 0, EC_MAP);
+        surface.tangents = out->vertex[2];
+        surface.tangents_per_corner = 0;
+        surface.pixel_frame = TBN_PIXEL_VERTEX_BITANGENT;
+        out->status[s++] = tbn_tangent_to_object_map(&surface, out->texels, &tangent, TBN_GREEN_DOWN, &object, 0,
+                                                     EC_MAP);
+    }
 }
 
 static inline size_t every_scratch_size(const every_input *in)
 {
     const tbn_mesh mesh = every_mesh(in);
     size_t a = tbn_vertex_tangents_scratch_size(EC_VERTS), b = tbn_mikk_scratch_size(&mesh);
-    return a > b ? a : b;
+    size_t c = tbn_texel_dilate_scratch_size(EC_MAP, EC_MAP);
+    a = a > b ? a : b;
+    return a > c ? a : c;
 }
 
 #endif

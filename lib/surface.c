@@ -1,0 +1,545 @@
+/*
+ * A mesh as a renderer shades it (tbn_surface_point) and normal maps taken
+ * between object space and tangent space through that surface's frames.
+ *
+ * - The MikkTSpace pixel frame is the one of Morten Mikkelsen's reference
+ *   implementation (mikktspace.h, "the bitangent is computed in the pixel
+ *   shader and nothing is normalised"); baking for it and shading with it are
+ *   exact inverses only when the baker inverts the unnormalised frame itself,
+ *   which is why the conversions solve the 3x3 system instead of applying the
+ *   transpose.
+ * - Everything is evaluated in double from the stored floats and rounded once,
+ *   so the frame is the shader's expression correctly rounded, on every
+ *   machine.
+ */
+#include "texel_internal.h"
+#include "frame_internal.h"
+
+#include <float.h>
+
+static const uint32_t no_indices[1] = { 0 };
+
+tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool scan, tbni_surface *out)
+{
+    tbn_status status;
+    size_t count;
+    if (!surface || !out)
+        return TBN_E_NULL;
+    needs |= TBNI_NEED_NORMALS;
+    if (scan) {
+        status = tbni_mesh_check(&surface->mesh, needs, &out->mesh);
+        if (status != TBN_OK)
+            return status;
+    } else {
+        /* The attributes alone (no index is read), then the index array's
+         * span and shape. */
+        tbn_mesh vertices_only = surface->mesh;
+        vertices_only.indices = no_indices;
+        vertices_only.index_count = 0;
+        status = tbni_mesh_check(&vertices_only, needs, &out->mesh);
+        if (status != TBN_OK)
+            return status;
+        out->mesh.indices = surface->mesh.indices;
+        out->mesh.corner_count = surface->mesh.indices ? surface->mesh.index_count : surface->mesh.vertex_count;
+        if (out->mesh.corner_count % 3 != 0)
+            return TBN_E_RANGE;
+        if (surface->mesh.indices &&
+            tbni_check_array(surface->mesh.indices, surface->mesh.index_count, 0, sizeof(uint32_t)) != TBN_OK)
+            return TBN_E_RANGE;
+        out->mesh.triangle_count = out->mesh.corner_count / 3;
+    }
+    if (!surface->tangents)
+        return TBN_E_NULL;
+    if (surface->tangents_per_corner != 0 && surface->tangents_per_corner != 1)
+        return TBN_E_RANGE;
+    if ((unsigned)surface->pixel_frame > (unsigned)TBN_PIXEL_VERTEX_BITANGENT)
+        return TBN_E_RANGE;
+    count = surface->tangents_per_corner ? out->mesh.corner_count : out->mesh.vertex_count;
+    if (tbni_check_array(surface->tangents, count, surface->tangents_stride, 4 * sizeof(float)) != TBN_OK)
+        return TBN_E_RANGE;
+    out->tangents = (const unsigned char *)surface->tangents;
+    out->tangents_stride = tbni_stride(surface->tangents_stride, 4 * sizeof(float));
+    out->per_corner = surface->tangents_per_corner != 0;
+    out->pixel_frame = surface->pixel_frame;
+    return TBN_OK;
+}
+
+static void cross_d(const double a[3], const double b[3], double out[3])
+{
+    double x = a[1] * b[2] - a[2] * b[1];
+    double y = a[2] * b[0] - a[0] * b[2];
+    double z = a[0] * b[1] - a[1] * b[0];
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+}
+
+static double dot_d(const double a[3], const double b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static void widen(const float *v, double *out, int n)
+{
+    int k;
+    for (k = 0; k < n; k++)
+        out[k] = (double)v[k];
+}
+
+void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
+{
+    int k;
+    c->has_positions = s->mesh.positions != NULL;
+    for (k = 0; k < 3; k++) {
+        size_t corner = 3 * tri + (size_t)k;
+        size_t v = tbni_corner_vertex(&s->mesh, corner);
+        double n[3], t[3], b[3];
+        if (c->has_positions)
+            tbni_load3(s->mesh.positions, s->mesh.positions_stride, v, c->p[k]);
+        tbni_load3(s->mesh.normals, s->mesh.normals_stride, v, c->n[k]);
+        memcpy(c->t[k], tbni_element(s->tangents, s->tangents_stride, s->per_corner ? corner : v),
+               4 * sizeof(float));
+        widen(c->n[k], n, 3);
+        widen(c->t[k], t, 3);
+        cross_d(n, t, b);
+        c->b[k][0] = (float)((double)c->t[k][3] * b[0]);
+        c->b[k][1] = (float)((double)c->t[k][3] * b[1]);
+        c->b[k][2] = (float)((double)c->t[k][3] * b[2]);
+    }
+}
+
+/* sum_k w[k] v[k][0..n) in double. */
+static void interpolate(const double w[3], const float *v0, const float *v1, const float *v2, int n, double *out)
+{
+    int j;
+    for (j = 0; j < n; j++)
+        out[j] = w[0] * (double)v0[j] + w[1] * (double)v1[j] + w[2] * (double)v2[j];
+}
+
+/* v scaled by a power of two (exact) so that its largest component is near 1
+ * and it rounds to float without overflow; non-finite v is left alone for
+ * tbni_frame_build's fallbacks. */
+static void to_float_in_range(const double *v, int n, float *out)
+{
+    double m = 0.0;
+    int j, e = 0;
+    for (j = 0; j < n; j++)
+        m = fmax(m, fabs(v[j]));
+    if (isfinite(m) && m > 0.0)
+        (void)frexp(m, &e);
+    for (j = 0; j < n; j++)
+        out[j] = (float)ldexp(v[j], -e);
+}
+
+static void orthonormal_frame(const double n[3], const double t[3], double w, float frame[9])
+{
+    float nf[3], tf[4];
+    double f[9];
+    int k;
+    to_float_in_range(n, 3, nf);
+    to_float_in_range(t, 3, tf);
+    tf[3] = w < 0.0 ? -1.0f : 1.0f;
+    tbni_frame_build(nf, tf, f);
+    for (k = 0; k < 9; k++)
+        frame[k] = (float)f[k];
+}
+
+static bool finite9(const float f[9])
+{
+    int k;
+    for (k = 0; k < 9; k++)
+        if (!isfinite(f[k]))
+            return false;
+    return true;
+}
+
+void tbni_surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
+                       float position[3], float frame[9])
+{
+    double w[3], n[3], t[4], b[3];
+    int k;
+    w[1] = (double)b1;
+    w[2] = (double)b2;
+    w[0] = 1.0 - w[1] - w[2];
+    if (position) {
+        double p[3];
+        interpolate(w, c->p[0], c->p[1], c->p[2], 3, p);
+        for (k = 0; k < 3; k++)
+            position[k] = (float)p[k];
+    }
+    interpolate(w, c->n[0], c->n[1], c->n[2], 3, n);
+    interpolate(w, c->t[0], c->t[1], c->t[2], 4, t);
+    switch (pixel_frame) {
+    case TBN_PIXEL_MIKK: {
+        /* The shader holds the interpolated N, T and w as floats and builds
+         * B from those. */
+        double nr[3], tr[3];
+        for (k = 0; k < 3; k++) {
+            frame[k] = (float)t[k];
+            frame[6 + k] = (float)n[k];
+        }
+        widen(frame, tr, 3);
+        widen(frame + 6, nr, 3);
+        cross_d(nr, tr, b);
+        for (k = 0; k < 3; k++)
+            frame[3 + k] = (float)((double)(float)t[3] * b[k]);
+        break;
+    }
+    case TBN_PIXEL_VERTEX_BITANGENT:
+        interpolate(w, c->b[0], c->b[1], c->b[2], 3, b);
+        for (k = 0; k < 3; k++) {
+            frame[k] = (float)t[k];
+            frame[3 + k] = (float)b[k];
+            frame[6 + k] = (float)n[k];
+        }
+        break;
+    case TBN_PIXEL_ORTHONORMAL:
+    default:
+        orthonormal_frame(n, t, t[3], frame);
+        return;
+    }
+    if (!finite9(frame))
+        orthonormal_frame(n, t, t[3], frame);
+}
+
+static double len_d(const double v[3])
+{
+    return sqrt(dot_d(v, v));
+}
+
+/* T . (B x N) of float rows, and whether it is far enough from zero for the
+ * frame to be inverted (see tbni_surface_invertible_frame). */
+static bool frame_invertible(const float frame[9])
+{
+    double t[3], b[3], n[3], bn[3], det, scale;
+    widen(frame, t, 3);
+    widen(frame + 3, b, 3);
+    widen(frame + 6, n, 3);
+    cross_d(b, n, bn);
+    det = dot_d(t, bn);
+    scale = len_d(t) * len_d(b) * len_d(n);
+    return isfinite(det) && isfinite(scale) && fabs(det) > 0x1p-20 * scale;
+}
+
+bool tbni_surface_invertible_frame(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
+                                   float frame[9])
+{
+    tbni_surface_eval(c, pixel_frame, b1, b2, NULL, frame);
+    if (pixel_frame == TBN_PIXEL_ORTHONORMAL || frame_invertible(frame))
+        return false;
+    tbni_surface_eval(c, TBN_PIXEL_ORTHONORMAL, b1, b2, NULL, frame);
+    return true;
+}
+
+tbn_status tbn_surface_point(const tbn_surface *surface, uint32_t triangle, float b1, float b2,
+                             float position[3], float frame[9])
+{
+    tbni_surface s;
+    tbni_corners c;
+    tbn_status status;
+    int k;
+    if (!surface || !position || !frame)
+        return TBN_E_NULL;
+    status = tbni_surface_check(surface, TBNI_NEED_POSITIONS, false, &s);
+    if (status != TBN_OK)
+        return status;
+    if ((size_t)triangle >= s.mesh.triangle_count || !isfinite(b1) || !isfinite(b2))
+        return TBN_E_RANGE;
+    for (k = 0; k < 3; k++)
+        if (tbni_corner_vertex(&s.mesh, 3 * (size_t)triangle + (size_t)k) >= s.mesh.vertex_count)
+            return TBN_E_RANGE;
+    tbni_surface_corners(&s, triangle, &c);
+    tbni_surface_eval(&c, s.pixel_frame, b1, b2, position, frame);
+    return TBN_OK;
+}
+
+/* ---- Normal-map texels ---- */
+
+static bool is_tangent_format(tbn_format f)
+{
+    switch (f) {
+    case TBN_FORMAT_RG8: case TBN_FORMAT_RG16: case TBN_FORMAT_RGB8: case TBN_FORMAT_RGBA8:
+    case TBN_FORMAT_RGB16: case TBN_FORMAT_RGBA16: case TBN_FORMAT_RGB32F:
+        return true;
+    default:
+        return false;
+    }
+}
+
+static bool is_object_format(tbn_format f)
+{
+    return is_tangent_format(f) && f != TBN_FORMAT_RG8 && f != TBN_FORMAT_RG16;
+}
+
+static uint32_t load_u16(const unsigned char *p)
+{
+    uint16_t v;
+    memcpy(&v, p, sizeof v);
+    return v;
+}
+
+static void store_u16(unsigned char *p, uint32_t value)
+{
+    uint16_t v = (uint16_t)value;
+    memcpy(p, &v, sizeof v);
+}
+
+/* A texel as a vector: unorm channels through the library's 2 c / max - 1,
+ * two-channel formats with z rebuilt, RGB32F as stored. */
+static void read_texel(const unsigned char *px, tbn_format f, double v[3])
+{
+    float raw[3];
+    int k;
+    switch (f) {
+    case TBN_FORMAT_RG8: case TBN_FORMAT_RG16: {
+        double r;
+        if (f == TBN_FORMAT_RG8) {
+            v[0] = (double)tbni_signed_from_unorm(px[0], 255.0f);
+            v[1] = (double)tbni_signed_from_unorm(px[1], 255.0f);
+        } else {
+            v[0] = (double)tbni_signed_from_unorm(load_u16(px), 65535.0f);
+            v[1] = (double)tbni_signed_from_unorm(load_u16(px + 2), 65535.0f);
+        }
+        r = 1.0 - v[0] * v[0] - v[1] * v[1];
+        v[2] = r > 0.0 ? sqrt(r) : 0.0;
+        return;
+    }
+    case TBN_FORMAT_RGB8: case TBN_FORMAT_RGBA8:
+        for (k = 0; k < 3; k++)
+            v[k] = (double)tbni_signed_from_unorm(px[k], 255.0f);
+        return;
+    case TBN_FORMAT_RGB16: case TBN_FORMAT_RGBA16:
+        for (k = 0; k < 3; k++)
+            v[k] = (double)tbni_signed_from_unorm(load_u16(px + 2 * k), 65535.0f);
+        return;
+    default: /* TBN_FORMAT_RGB32F */
+        memcpy(raw, px, sizeof raw);
+        widen(raw, v, 3);
+        return;
+    }
+}
+
+/* Writes a unit vector (components in [-1, 1]) as f stores it. */
+static void write_texel(unsigned char *px, tbn_format f, const float v[3])
+{
+    int k;
+    switch (f) {
+    case TBN_FORMAT_RG8:
+        px[0] = (unsigned char)tbni_unorm_from_signed(v[0], 255.0f);
+        px[1] = (unsigned char)tbni_unorm_from_signed(v[1], 255.0f);
+        return;
+    case TBN_FORMAT_RG16:
+        store_u16(px, tbni_unorm_from_signed(v[0], 65535.0f));
+        store_u16(px + 2, tbni_unorm_from_signed(v[1], 65535.0f));
+        return;
+    case TBN_FORMAT_RGB8: case TBN_FORMAT_RGBA8:
+        for (k = 0; k < 3; k++)
+            px[k] = (unsigned char)tbni_unorm_from_signed(v[k], 255.0f);
+        if (f == TBN_FORMAT_RGBA8)
+            px[3] = 255;
+        return;
+    case TBN_FORMAT_RGB16: case TBN_FORMAT_RGBA16:
+        for (k = 0; k < 3; k++)
+            store_u16(px + 2 * k, tbni_unorm_from_signed(v[k], 65535.0f));
+        if (f == TBN_FORMAT_RGBA16)
+            store_u16(px + 6, 65535u);
+        return;
+    default: /* TBN_FORMAT_RGB32F */
+        memcpy(px, v, 3 * sizeof(float));
+        return;
+    }
+}
+
+static void narrow_or_z(double v[3], float out[3])
+{
+    if (tbni_normalize_d(v)) {
+        out[0] = (float)v[0];
+        out[1] = (float)v[1];
+        out[2] = (float)v[2];
+    } else {
+        out[0] = 0.0f;
+        out[1] = 0.0f;
+        out[2] = 1.0f;
+    }
+}
+
+/* (x, y, z) with x T + y B + z N = n, by Cramer's rule: the cofactor rows
+ * B x N, N x T, T x B over T . (B x N). Only the direction is kept, so the
+ * determinant's sign replaces the division. */
+static void solve_frame(const float frame[9], const double n[3], float out[3])
+{
+    double t[3], b[3], nn[3], c1[3], c2[3], c3[3], det, v[3];
+    widen(frame, t, 3);
+    widen(frame + 3, b, 3);
+    widen(frame + 6, nn, 3);
+    cross_d(b, nn, c1);
+    cross_d(nn, t, c2);
+    cross_d(t, b, c3);
+    det = dot_d(t, c1);
+    v[0] = dot_d(n, c1);
+    v[1] = dot_d(n, c2);
+    v[2] = dot_d(n, c3);
+    if (det < 0.0) {
+        v[0] = -v[0];
+        v[1] = -v[1];
+        v[2] = -v[2];
+    }
+    narrow_or_z(v, out);
+}
+
+static void apply_frame(const float frame[9], const double v[3], float out[3])
+{
+    double n[3];
+    int k;
+    for (k = 0; k < 3; k++)
+        n[k] = (double)frame[k] * v[0] + (double)frame[3 + k] * v[1] + (double)frame[6 + k] * v[2];
+    if (tbni_normalize_d(n)) {
+        for (k = 0; k < 3; k++)
+            out[k] = (float)n[k];
+        return;
+    }
+    widen(frame + 6, n, 3);
+    narrow_or_z(n, out);
+}
+
+static bool finite_vec(const double v[3])
+{
+    return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
+static bool images_overlap(const tbn_image *a, size_t a_stride, const tbn_image *b, size_t b_stride)
+{
+    uintptr_t a0 = (uintptr_t)a->pixels, b0 = (uintptr_t)b->pixels;
+    size_t a_span = (size_t)(a->height - 1) * a_stride + a->width * tbni_format_bytes(a->format);
+    size_t b_span = (size_t)(b->height - 1) * b_stride + b->width * tbni_format_bytes(b->format);
+    return a0 < b0 + b_span && b0 < a0 + a_span;
+}
+
+typedef struct space_job {
+    tbni_surface surface;
+    const tbn_texel *texels;
+    const unsigned char *src;
+    unsigned char *dst;
+    size_t src_stride, dst_stride, src_bytes, dst_bytes;
+    tbn_format src_format, dst_format;
+    uint32_t width;
+    double green; /* -1 for TBN_GREEN_UP: the stored y is -y */
+} space_job;
+
+static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, const tbn_image *src,
+                          bool src_is_object, tbn_green green, const tbn_image *dst, uint32_t row_begin,
+                          uint32_t row_end, space_job *job)
+{
+    tbn_status status;
+    size_t r, c, texel_count;
+    if (!surface || !texels || !src || !dst)
+        return TBN_E_NULL;
+    status = tbni_surface_check(surface, 0, true, &job->surface);
+    if (status != TBN_OK)
+        return status;
+    status = tbni_image_check(src, &job->src_stride);
+    if (status != TBN_OK)
+        return status;
+    status = tbni_image_check(dst, &job->dst_stride);
+    if (status != TBN_OK)
+        return status;
+    if (!(src_is_object ? is_object_format(src->format) : is_tangent_format(src->format)) ||
+        !(src_is_object ? is_tangent_format(dst->format) : is_object_format(dst->format)))
+        return TBN_E_FORMAT;
+    if ((unsigned)green > (unsigned)TBN_GREEN_DOWN)
+        return TBN_E_RANGE;
+    if (src->width != dst->width || src->height != dst->height)
+        return TBN_E_RANGE;
+    if (images_overlap(src, job->src_stride, dst, job->dst_stride))
+        return TBN_E_RANGE;
+    if (row_begin > row_end || row_end > src->height)
+        return TBN_E_RANGE;
+    if (!tbni_size_mul(src->width, src->height, &texel_count) ||
+        tbni_check_array(texels, texel_count, 0, sizeof(tbn_texel)) != TBN_OK)
+        return TBN_E_RANGE;
+    for (r = row_begin; r < row_end; r++)
+        for (c = 0; c < src->width; c++) {
+            const tbn_texel *t = &texels[r * src->width + c];
+            if (t->triangle == TBN_NO_TRIANGLE)
+                continue;
+            if ((size_t)t->triangle >= job->surface.mesh.triangle_count || !isfinite(t->b1) || !isfinite(t->b2))
+                return TBN_E_RANGE;
+        }
+    job->texels = texels;
+    job->src = (const unsigned char *)src->pixels;
+    job->dst = (unsigned char *)dst->pixels;
+    job->src_format = src->format;
+    job->dst_format = dst->format;
+    job->src_bytes = tbni_format_bytes(src->format);
+    job->dst_bytes = tbni_format_bytes(dst->format);
+    job->width = src->width;
+    job->green = green == TBN_GREEN_UP ? -1.0 : 1.0;
+    return TBN_OK;
+}
+
+static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint32_t row_end)
+{
+    tbni_corners corners;
+    uint32_t last = TBN_NO_TRIANGLE;
+    size_t r, c;
+    for (r = row_begin; r < row_end; r++) {
+        const tbn_texel *row = job->texels + r * job->width;
+        const unsigned char *src = job->src + r * job->src_stride;
+        unsigned char *dst = job->dst + r * job->dst_stride;
+        for (c = 0; c < job->width; c++) {
+            float frame[9], out[3];
+            double v[3];
+            if (row[c].triangle == TBN_NO_TRIANGLE)
+                continue;
+            if (row[c].triangle != last) {
+                last = row[c].triangle;
+                tbni_surface_corners(&job->surface, last, &corners);
+            }
+            (void)tbni_surface_invertible_frame(&corners, job->surface.pixel_frame, row[c].b1, row[c].b2, frame);
+            read_texel(src + c * job->src_bytes, job->src_format, v);
+            if (to_tangent) {
+                if (finite_vec(v)) {
+                    solve_frame(frame, v, out);
+                } else {
+                    out[0] = 0.0f;
+                    out[1] = 0.0f;
+                    out[2] = 1.0f;
+                }
+                out[1] *= (float)job->green;
+            } else {
+                v[1] *= job->green;
+                if (!finite_vec(v) || (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0)) {
+                    v[0] = 0.0;
+                    v[1] = 0.0;
+                    v[2] = 1.0;
+                }
+                apply_frame(frame, v, out);
+            }
+            write_texel(dst + c * job->dst_bytes, job->dst_format, out);
+        }
+    }
+}
+
+tbn_status tbn_object_to_tangent_map(const tbn_surface *surface, const tbn_texel *texels,
+                                     const tbn_image *object_map, tbn_green green, tbn_image *tangent_map,
+                                     uint32_t row_begin, uint32_t row_end)
+{
+    space_job job;
+    tbn_status status = prepare(surface, texels, object_map, true, green, tangent_map, row_begin, row_end, &job);
+    if (status != TBN_OK)
+        return status;
+    run(&job, true, row_begin, row_end);
+    return TBN_OK;
+}
+
+tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel *texels,
+                                     const tbn_image *tangent_map, tbn_green green, tbn_image *object_map,
+                                     uint32_t row_begin, uint32_t row_end)
+{
+    space_job job;
+    tbn_status status = prepare(surface, texels, tangent_map, false, green, object_map, row_begin, row_end, &job);
+    if (status != TBN_OK)
+        return status;
+    run(&job, false, row_begin, row_end);
+    return TBN_OK;
+}
