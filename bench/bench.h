@@ -75,5 +75,6 @@ void bench_vertex(bench_ctx *ctx);
 void bench_mikk(bench_ctx *ctx);
 void bench_height(bench_ctx *ctx);
 void bench_encode(bench_ctx *ctx);
+void bench_texel(bench_ctx *ctx);
 
 #endif

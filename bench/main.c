@@ -16,6 +16,7 @@ static const bench_module modules[] = {
     { "mikk", bench_mikk },
     { "height", bench_height },
     { "encode", bench_encode },
+    { "texel", bench_texel },
 };
 
 static void cpu_name(char *out, size_t n)

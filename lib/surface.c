@@ -64,7 +64,7 @@ tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool s
     return TBN_OK;
 }
 
-static void cross_d(const double a[3], const double b[3], double out[3])
+static inline void cross_d(const double a[3], const double b[3], double out[3])
 {
     double x = a[1] * b[2] - a[2] * b[1];
     double y = a[2] * b[0] - a[0] * b[2];
@@ -74,12 +74,12 @@ static void cross_d(const double a[3], const double b[3], double out[3])
     out[2] = z;
 }
 
-static double dot_d(const double a[3], const double b[3])
+static inline double dot_d(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static void widen(const float *v, double *out, int n)
+static inline void widen(const float *v, double *out, int n)
 {
     int k;
     for (k = 0; k < n; k++)
@@ -109,7 +109,7 @@ void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
 }
 
 /* sum_k w[k] v[k][0..n) in double. */
-static void interpolate(const double w[3], const float *v0, const float *v1, const float *v2, int n, double *out)
+static inline void interpolate(const double w[3], const float *v0, const float *v1, const float *v2, int n, double *out)
 {
     int j;
     for (j = 0; j < n; j++)
@@ -124,7 +124,13 @@ static void to_float_in_range(const double *v, int n, float *out)
     double m = 0.0;
     int j, e = 0;
     for (j = 0; j < n; j++)
-        m = fmax(m, fabs(v[j]));
+        m = fabs(v[j]) > m ? fabs(v[j]) : m;
+    /* The common case needs no scaling (and no libm call). */
+    if (m > 0x1p-100 && m < 0x1p100) {
+        for (j = 0; j < n; j++)
+            out[j] = (float)v[j];
+        return;
+    }
     if (isfinite(m) && m > 0.0)
         (void)frexp(m, &e);
     for (j = 0; j < n; j++)
@@ -144,17 +150,10 @@ static void orthonormal_frame(const double n[3], const double t[3], double w, fl
         frame[k] = (float)f[k];
 }
 
-static bool finite9(const float f[9])
-{
-    int k;
-    for (k = 0; k < 9; k++)
-        if (!isfinite(f[k]))
-            return false;
-    return true;
-}
-
-void tbni_surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
-                       float position[3], float frame[9])
+/* The pixel frames' one definition (tbni_surface_eval and the map loops
+ * both inline it). */
+static inline void surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
+                                float position[3], float frame[9])
 {
     double w[3], n[3], t[4], b[3];
     int k;
@@ -169,66 +168,80 @@ void tbni_surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float
     }
     interpolate(w, c->n[0], c->n[1], c->n[2], 3, n);
     interpolate(w, c->t[0], c->t[1], c->t[2], 4, t);
-    switch (pixel_frame) {
-    case TBN_PIXEL_MIKK: {
+    if (pixel_frame == TBN_PIXEL_MIKK) {
         /* The shader holds the interpolated N, T and w as floats and builds
          * B from those. */
-        double nr[3], tr[3];
+        double nr[3], tr[3], wr;
         for (k = 0; k < 3; k++) {
             frame[k] = (float)t[k];
             frame[6 + k] = (float)n[k];
         }
         widen(frame, tr, 3);
         widen(frame + 6, nr, 3);
+        wr = (double)(float)t[3];
         cross_d(nr, tr, b);
         for (k = 0; k < 3; k++)
-            frame[3 + k] = (float)((double)(float)t[3] * b[k]);
-        break;
-    }
-    case TBN_PIXEL_VERTEX_BITANGENT:
+            frame[3 + k] = (float)(wr * b[k]);
+    } else if (pixel_frame == TBN_PIXEL_VERTEX_BITANGENT) {
         interpolate(w, c->b[0], c->b[1], c->b[2], 3, b);
         for (k = 0; k < 3; k++) {
             frame[k] = (float)t[k];
             frame[3 + k] = (float)b[k];
             frame[6 + k] = (float)n[k];
         }
-        break;
-    case TBN_PIXEL_ORTHONORMAL:
-    default:
+    } else {
         orthonormal_frame(n, t, t[3], frame);
         return;
     }
-    if (!finite9(frame))
-        orthonormal_frame(n, t, t[3], frame);
+    /* A sum of the rows is finite exactly when every row is (Inf - Inf is
+     * NaN); the sum is formed in double, so finite floats cannot overflow it. */
+    {
+        double sum = 0.0;
+        for (k = 0; k < 9; k++)
+            sum += (double)frame[k];
+        if (!isfinite(sum))
+            orthonormal_frame(n, t, t[3], frame);
+    }
 }
 
-static double len_d(const double v[3])
+void tbni_surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
+                       float position[3], float frame[9])
 {
-    return sqrt(dot_d(v, v));
+    surface_eval(c, pixel_frame, b1, b2, position, frame);
 }
 
-/* T . (B x N) of float rows, and whether it is far enough from zero for the
- * frame to be inverted (see tbni_surface_invertible_frame). */
-static bool frame_invertible(const float frame[9])
+/* Whether float rows can be inverted well: |T . (B x N)| > 2^-20 |T| |B| |N|,
+ * compared squared (every square of a float row fits in double). Also
+ * writes B x N, which the solve reuses. */
+static inline bool frame_invertible(const float frame[9], double bn[3], double *det)
 {
-    double t[3], b[3], n[3], bn[3], det, scale;
+    double t[3], b[3], n[3], d, scale;
     widen(frame, t, 3);
     widen(frame + 3, b, 3);
     widen(frame + 6, n, 3);
     cross_d(b, n, bn);
-    det = dot_d(t, bn);
-    scale = len_d(t) * len_d(b) * len_d(n);
-    return isfinite(det) && isfinite(scale) && fabs(det) > 0x1p-20 * scale;
+    d = dot_d(t, bn);
+    scale = dot_d(t, t) * dot_d(b, b) * dot_d(n, n);
+    *det = d;
+    return d * d > 0x1p-40 * scale && isfinite(d);
+}
+
+static inline bool invertible_frame(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
+                                    float frame[9], double bn[3], double *det)
+{
+    surface_eval(c, pixel_frame, b1, b2, NULL, frame);
+    if (frame_invertible(frame, bn, det))
+        return false;
+    surface_eval(c, TBN_PIXEL_ORTHONORMAL, b1, b2, NULL, frame);
+    (void)frame_invertible(frame, bn, det);
+    return true;
 }
 
 bool tbni_surface_invertible_frame(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
                                    float frame[9])
 {
-    tbni_surface_eval(c, pixel_frame, b1, b2, NULL, frame);
-    if (pixel_frame == TBN_PIXEL_ORTHONORMAL || frame_invertible(frame))
-        return false;
-    tbni_surface_eval(c, TBN_PIXEL_ORTHONORMAL, b1, b2, NULL, frame);
-    return true;
+    double bn[3], det;
+    return invertible_frame(c, pixel_frame, b1, b2, frame, bn, &det);
 }
 
 tbn_status tbn_surface_point(const tbn_surface *surface, uint32_t triangle, float b1, float b2,
@@ -286,7 +299,7 @@ static void store_u16(unsigned char *p, uint32_t value)
 
 /* A texel as a vector: unorm channels through the library's 2 c / max - 1,
  * two-channel formats with z rebuilt, RGB32F as stored. */
-static void read_texel(const unsigned char *px, tbn_format f, double v[3])
+static inline void read_texel(const unsigned char *px, tbn_format f, double v[3])
 {
     float raw[3];
     int k;
@@ -320,7 +333,7 @@ static void read_texel(const unsigned char *px, tbn_format f, double v[3])
 }
 
 /* Writes a unit vector (components in [-1, 1]) as f stores it. */
-static void write_texel(unsigned char *px, tbn_format f, const float v[3])
+static inline void write_texel(unsigned char *px, tbn_format f, const float v[3])
 {
     int k;
     switch (f) {
@@ -350,9 +363,24 @@ static void write_texel(unsigned char *px, tbn_format f, const float v[3])
     }
 }
 
+/* v / |v| with one square root where |v|^2 is safely inside double range,
+ * tbni_normalize_d (which scales first) elsewhere. */
+static inline bool normalize_fast(double v[3])
+{
+    double l2 = dot_d(v, v);
+    if (l2 > 1e-280 && l2 < 1e280) {
+        double inv = 1.0 / sqrt(l2);
+        v[0] *= inv;
+        v[1] *= inv;
+        v[2] *= inv;
+        return true;
+    }
+    return tbni_normalize_d(v);
+}
+
 static void narrow_or_z(double v[3], float out[3])
 {
-    if (tbni_normalize_d(v)) {
+    if (normalize_fast(v)) {
         out[0] = (float)v[0];
         out[1] = (float)v[1];
         out[2] = (float)v[2];
@@ -366,34 +394,28 @@ static void narrow_or_z(double v[3], float out[3])
 /* (x, y, z) with x T + y B + z N = n, by Cramer's rule: the cofactor rows
  * B x N, N x T, T x B over T . (B x N). Only the direction is kept, so the
  * determinant's sign replaces the division. */
-static void solve_frame(const float frame[9], const double n[3], float out[3])
+static inline void solve_frame(const float frame[9], const double bn[3], double det, const double n[3],
+                               float out[3])
 {
-    double t[3], b[3], nn[3], c1[3], c2[3], c3[3], det, v[3];
+    double t[3], b[3], nn[3], c2[3], c3[3], v[3], sign = det < 0.0 ? -1.0 : 1.0;
     widen(frame, t, 3);
     widen(frame + 3, b, 3);
     widen(frame + 6, nn, 3);
-    cross_d(b, nn, c1);
     cross_d(nn, t, c2);
     cross_d(t, b, c3);
-    det = dot_d(t, c1);
-    v[0] = dot_d(n, c1);
-    v[1] = dot_d(n, c2);
-    v[2] = dot_d(n, c3);
-    if (det < 0.0) {
-        v[0] = -v[0];
-        v[1] = -v[1];
-        v[2] = -v[2];
-    }
+    v[0] = sign * dot_d(n, bn);
+    v[1] = sign * dot_d(n, c2);
+    v[2] = sign * dot_d(n, c3);
     narrow_or_z(v, out);
 }
 
-static void apply_frame(const float frame[9], const double v[3], float out[3])
+static inline void apply_frame(const float frame[9], const double v[3], float out[3])
 {
     double n[3];
     int k;
     for (k = 0; k < 3; k++)
         n[k] = (double)frame[k] * v[0] + (double)frame[3 + k] * v[1] + (double)frame[6 + k] * v[2];
-    if (tbni_normalize_d(n)) {
+    if (normalize_fast(n)) {
         for (k = 0; k < 3; k++)
             out[k] = (float)n[k];
         return;
@@ -488,18 +510,18 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
         unsigned char *dst = job->dst + r * job->dst_stride;
         for (c = 0; c < job->width; c++) {
             float frame[9], out[3];
-            double v[3];
+            double v[3], bn[3], det;
             if (row[c].triangle == TBN_NO_TRIANGLE)
                 continue;
             if (row[c].triangle != last) {
                 last = row[c].triangle;
                 tbni_surface_corners(&job->surface, last, &corners);
             }
-            (void)tbni_surface_invertible_frame(&corners, job->surface.pixel_frame, row[c].b1, row[c].b2, frame);
+            (void)invertible_frame(&corners, job->surface.pixel_frame, row[c].b1, row[c].b2, frame, bn, &det);
             read_texel(src + c * job->src_bytes, job->src_format, v);
             if (to_tangent) {
                 if (finite_vec(v)) {
-                    solve_frame(frame, v, out);
+                    solve_frame(frame, bn, det, v, out);
                 } else {
                     out[0] = 0.0f;
                     out[1] = 0.0f;

@@ -24,8 +24,22 @@
 typedef struct raster {
     tbn_texel *texels;
     uint32_t width, row_begin, row_end;
+    /* Rows [row_begin, ready) are initialised: rows are emptied just before
+     * the first triangle reaches them, so that a layout rasterised roughly
+     * in row order finds its rows still in the cache. */
+    uint32_t ready;
     double inv_w, inv_h; /* 1 / width, 1 / height */
 } raster;
+
+static void clear_rows(tbn_texel *texels, size_t width, uint32_t begin, uint32_t end)
+{
+    size_t i;
+    for (i = (size_t)begin * width; i < (size_t)end * width; i++) {
+        texels[i].triangle = TBN_NO_TRIANGLE;
+        texels[i].b1 = 0.0f;
+        texels[i].b2 = 0.0f;
+    }
+}
 
 /* The affine map from a texel's (column, row) to the barycentrics of its
  * centre in the float UV triangle. */
@@ -75,7 +89,7 @@ static int64_t edge_bias(int64_t dx, int64_t dy)
 
 /* Writes tri into every still empty texel of the band whose centre the
  * snapped triangle (x[k], y[k]) covers. */
-static void raster_triangle(const raster *r, const int64_t xs[3], const int64_t ys[3], uint32_t tri,
+static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3], uint32_t tri,
                             const bary_map *m)
 {
     int64_t x[3], y[3], area, dx[3], dy[3], bias[3], e_row[3];
@@ -106,6 +120,10 @@ static void raster_triangle(const raster *r, const int64_t xs[3], const int64_t 
     if (r1 > (int64_t)r->row_end - 1) r1 = (int64_t)r->row_end - 1;
     if (c0 > c1 || r0 > r1)
         return;
+    if (r1 >= (int64_t)r->ready) {
+        clear_rows(r->texels, r->width, r->ready, (uint32_t)r1 + 1);
+        r->ready = (uint32_t)r1 + 1;
+    }
     for (k = 0; k < 3; k++) {
         int64_t j = (k + 1) % 3;
         dx[k] = x[j] - x[k];
@@ -181,7 +199,7 @@ static int clip_side(const point2 *in, int n, int axis, double value, double sig
     return m;
 }
 
-static void raster_clipped(const raster *r, const double xs[3], const double ys[3], const double box[4],
+static void raster_clipped(raster *r, const double xs[3], const double ys[3], const double box[4],
                            uint32_t tri, const bary_map *m)
 {
     point2 a[9], b[9];
@@ -212,7 +230,7 @@ tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
     tbni_mesh mm;
     tbn_status status;
     raster r;
-    size_t count, i, t;
+    size_t count, t;
     double sx, sy, box[4], band_lo, band_hi;
     if (!mesh || !texels)
         return TBN_E_NULL;
@@ -226,14 +244,10 @@ tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
     if (!tbni_size_mul(width, height, &count) || tbni_check_array(texels, count, 0, sizeof(tbn_texel)) != TBN_OK)
         return TBN_E_RANGE;
 
-    for (i = (size_t)row_begin * width; i < (size_t)row_end * width; i++) {
-        texels[i].triangle = TBN_NO_TRIANGLE;
-        texels[i].b1 = 0.0f;
-        texels[i].b2 = 0.0f;
-    }
     if (row_begin == row_end)
         return TBN_OK;
     r.texels = texels;
+    r.ready = row_begin;
     r.width = width;
     r.row_begin = row_begin;
     r.row_end = row_end;
@@ -286,6 +300,7 @@ tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
             raster_clipped(&r, xs, ys, box, (uint32_t)t, &m);
         }
     }
+    clear_rows(texels, width, r.ready, row_end);
     return TBN_OK;
 }
 
