@@ -13,12 +13,17 @@
 
 #include "demo.h"
 #include "png_io.h"
+#if defined(TBN_TOOL_SPACE)
+#include "cmd_space.h"
+#endif
 
 static const char usage_text[] =
     "usage: tbn normalmap HEIGHT.png OUT.png [--filter sobel|scharr|prewitt|central|forward|sobel5]\n"
     "                     [--strength S] [--wrap repeat|clamp|mirror] [--green up|down]\n"
     "                     [--format rgb8|rgba8|rg8|rg16|rgb16|rgba16] [--channel r|g|b|a]\n"
     "       tbn convert IN.png OUT.png [--flip-green] [--to rgb8|rgba8|rg8|rg16|rgb16|rgba16]\n"
+    "       tbn space --mesh MESH --to tangent|object IN.png OUT.png\n"
+    "                 [--pixel-frame mikk|orthonormal|vertex-bitangent] [--green up|down] [--padding N]\n"
     "       tbn demo [DIR]\n"
     "       tbn --version | --help\n";
 
@@ -420,6 +425,13 @@ int main(int argc, char **argv)
         return cmd_normalmap(argc - 2, argv + 2);
     if (strcmp(argv[1], "convert") == 0)
         return cmd_convert(argc - 2, argv + 2);
+    if (strcmp(argv[1], "space") == 0) {
+#if defined(TBN_TOOL_SPACE)
+        return cmd_space(argc - 2, argv + 2);
+#else
+        return fail("space: this tbn was built without Assimp, so it cannot read meshes");
+#endif
+    }
     if (strcmp(argv[1], "demo") == 0) {
         if (argc > 3)
             return fail("demo: takes at most one folder");
