@@ -499,45 +499,63 @@ static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, c
     return TBN_OK;
 }
 
+/* Texels converted per block: the stages below run over a whole block each,
+ * so the long dependency chains of neighbouring texels (square roots,
+ * divisions) overlap instead of waiting on one another. */
+enum { SPACE_BLOCK = 32 };
+
 static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint32_t row_end)
 {
     tbni_corners corners;
     uint32_t last = TBN_NO_TRIANGLE;
-    size_t r, c;
+    size_t r;
     for (r = row_begin; r < row_end; r++) {
         const tbn_texel *row = job->texels + r * job->width;
         const unsigned char *src = job->src + r * job->src_stride;
         unsigned char *dst = job->dst + r * job->dst_stride;
-        for (c = 0; c < job->width; c++) {
-            float frame[9], out[3];
-            double v[3], bn[3], det;
-            if (row[c].triangle == TBN_NO_TRIANGLE)
-                continue;
-            if (row[c].triangle != last) {
-                last = row[c].triangle;
-                tbni_surface_corners(&job->surface, last, &corners);
+        size_t c = 0;
+        while (c < job->width) {
+            float frame[SPACE_BLOCK][9], out[SPACE_BLOCK][3];
+            double v[SPACE_BLOCK][3], bn[SPACE_BLOCK][3], det[SPACE_BLOCK];
+            size_t col[SPACE_BLOCK];
+            int n = 0, i;
+            for (; c < job->width && n < SPACE_BLOCK; c++)
+                if (row[c].triangle != TBN_NO_TRIANGLE)
+                    col[n++] = c;
+            for (i = 0; i < n; i++) {
+                const tbn_texel *t = &row[col[i]];
+                if (t->triangle != last) {
+                    last = t->triangle;
+                    tbni_surface_corners(&job->surface, last, &corners);
+                }
+                (void)invertible_frame(&corners, job->surface.pixel_frame, t->b1, t->b2, frame[i], bn[i], &det[i]);
             }
-            (void)invertible_frame(&corners, job->surface.pixel_frame, row[c].b1, row[c].b2, frame, bn, &det);
-            read_texel(src + c * job->src_bytes, job->src_format, v);
+            for (i = 0; i < n; i++)
+                read_texel(src + col[i] * job->src_bytes, job->src_format, v[i]);
             if (to_tangent) {
-                if (finite_vec(v)) {
-                    solve_frame(frame, bn, det, v, out);
-                } else {
-                    out[0] = 0.0f;
-                    out[1] = 0.0f;
-                    out[2] = 1.0f;
+                for (i = 0; i < n; i++) {
+                    if (finite_vec(v[i])) {
+                        solve_frame(frame[i], bn[i], det[i], v[i], out[i]);
+                    } else {
+                        out[i][0] = 0.0f;
+                        out[i][1] = 0.0f;
+                        out[i][2] = 1.0f;
+                    }
+                    out[i][1] *= (float)job->green;
                 }
-                out[1] *= (float)job->green;
             } else {
-                v[1] *= job->green;
-                if (!finite_vec(v) || (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0)) {
-                    v[0] = 0.0;
-                    v[1] = 0.0;
-                    v[2] = 1.0;
+                for (i = 0; i < n; i++) {
+                    v[i][1] *= job->green;
+                    if (!finite_vec(v[i]) || (v[i][0] == 0.0 && v[i][1] == 0.0 && v[i][2] == 0.0)) {
+                        v[i][0] = 0.0;
+                        v[i][1] = 0.0;
+                        v[i][2] = 1.0;
+                    }
+                    apply_frame(frame[i], v[i], out[i]);
                 }
-                apply_frame(frame, v, out);
             }
-            write_texel(dst + c * job->dst_bytes, job->dst_format, out);
+            for (i = 0; i < n; i++)
+                write_texel(dst + col[i] * job->dst_bytes, job->dst_format, out[i]);
         }
     }
 }

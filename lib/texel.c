@@ -92,7 +92,7 @@ static int64_t edge_bias(int64_t dx, int64_t dy)
 static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3], uint32_t tri,
                             const bary_map *m)
 {
-    int64_t x[3], y[3], area, dx[3], dy[3], bias[3], e_row[3];
+    int64_t x[3], y[3], area, dx[3], dy[3], bias[3];
     int64_t xmin, xmax, ymin, ymax, c0, c1, r0, r1, row, k;
     const int64_t sub = TBNI_TEXEL_SUB, half = TBNI_TEXEL_SUB / 2;
     x[0] = xs[0]; y[0] = ys[0];
@@ -131,27 +131,37 @@ static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3],
         bias[k] = edge_bias(dx[k], dy[k]);
     }
     for (row = r0; row <= r1; row++) {
-        int64_t py = row * sub + half, px = c0 * sub + half, col;
+        int64_t py = row * sub + half, px = c0 * sub + half, lo = c0, hi = c1, col;
         tbn_texel *out = r->texels + (size_t)row * r->width;
         double b1_row = m->b1_0 + m->b1_r * (double)row, b2_row = m->b2_0 + m->b2_r * (double)row;
-        bool inside_seen = false;
-        for (k = 0; k < 3; k++)
-            e_row[k] = dx[k] * (py - y[k]) - dy[k] * (px - x[k]) - bias[k];
-        for (col = c0; col <= c1; col++) {
-            if ((e_row[0] | e_row[1] | e_row[2]) >= 0) {
-                tbn_texel *t = &out[col];
-                inside_seen = true;
-                if (t->triangle == TBN_NO_TRIANGLE) {
-                    t->triangle = tri;
-                    t->b1 = (float)(b1_row + m->b1_c * (double)col);
-                    t->b2 = (float)(b2_row + m->b2_c * (double)col);
+        /* Each edge function is linear along the row, e + j step at column
+         * c0 + j: the columns where it is >= 0 are a half-line, found by
+         * exact integer division. Their intersection is the row's span. */
+        for (k = 0; k < 3; k++) {
+            int64_t e = dx[k] * (py - y[k]) - dy[k] * (px - x[k]) - bias[k], step = -dy[k] * sub;
+            if (step > 0) {
+                if (e < 0) {
+                    int64_t j = -e / step + (-e % step != 0); /* ceil, without overflow */
+                    lo = c0 + j > lo ? c0 + j : lo;
                 }
-            } else if (inside_seen) {
-                break; /* convex: the row's covered centres are contiguous */
+            } else if (step < 0) {
+                if (e < 0) {
+                    hi = lo - 1;
+                    break;
+                }
+                hi = c0 + e / -step < hi ? c0 + e / -step : hi;
+            } else if (e < 0) {
+                hi = lo - 1;
+                break;
             }
-            e_row[0] -= dy[0] * sub;
-            e_row[1] -= dy[1] * sub;
-            e_row[2] -= dy[2] * sub;
+        }
+        for (col = lo; col <= hi; col++) {
+            tbn_texel *t = &out[col];
+            if (t->triangle == TBN_NO_TRIANGLE) {
+                t->triangle = tri;
+                t->b1 = (float)(b1_row + m->b1_c * (double)col);
+                t->b2 = (float)(b2_row + m->b2_c * (double)col);
+            }
         }
     }
 }
