@@ -788,6 +788,38 @@ START_TEST(dilate_validation)
 }
 END_TEST
 
+/* The tie rules, by hand: covered texels A at (0, 0) and B at (8, 4) of a
+ * 12 x 8 map (a tiny triangle around each centre). Texel (4, 4) is 4 from
+ * both in Chebyshev distance, but B is nearer in Euclidean distance (16
+ * against 32): B. Texel (4, 2) is 4 from both, and 20 from both squared:
+ * the lower texel index, A. Texel (2, 2) is nearer A: A. */
+START_TEST(dilate_ties_by_hand)
+{
+    enum { W = 12, H = 8 };
+    test_mesh m;
+    tbn_texel *t;
+    int k;
+    mesh_alloc(&m, 6, 6);
+    for (k = 0; k < 6; k++)
+        m.indices[k] = (uint32_t)k;
+    for (k = 0; k < 2; k++) {
+        double cx = k == 0 ? 0.5 : 8.5, cy = k == 0 ? 0.5 : 4.5;
+        m.texcoords[6 * k + 0] = (float)((cx - 0.2) / W); m.texcoords[6 * k + 1] = (float)((cy - 0.2) / H);
+        m.texcoords[6 * k + 2] = (float)((cx + 0.3) / W); m.texcoords[6 * k + 3] = (float)((cy - 0.1) / H);
+        m.texcoords[6 * k + 4] = (float)((cx - 0.1) / W); m.texcoords[6 * k + 5] = (float)((cy + 0.3) / H);
+    }
+    t = texel_map(&m, W, H);
+    ck_assert_uint_eq(t[0].triangle, 0);
+    ck_assert_uint_eq(t[4 * W + 8].triangle, 1);
+    dilate(&m, t, W, H, 10);
+    ck_assert_uint_eq(t[4 * W + 4].triangle, 1);
+    ck_assert_uint_eq(t[2 * W + 4].triangle, 0);
+    ck_assert_uint_eq(t[2 * W + 2].triangle, 0);
+    free(t);
+    mesh_free(&m);
+}
+END_TEST
+
 /* ---- Surfaces ---- */
 
 static float *mikk(const test_mesh *m)
@@ -1384,6 +1416,47 @@ START_TEST(greens_and_formats)
 }
 END_TEST
 
+/* The conversions' rows forms, split any way, give the whole map. */
+START_TEST(space_rows_split_any_way)
+{
+    space_case sc;
+    tbn_texel *t;
+    tbn_surface s;
+    tbn_image obj = image_new(MAP, MAP, TBN_FORMAT_RGBA16), whole = image_new(MAP, MAP, TBN_FORMAT_RGB8);
+    tbn_image parts = image_new(MAP, MAP, TBN_FORMAT_RGB8);
+    uint64_t rng = 3;
+    size_t i;
+    int trial;
+    space_case_build(&sc, 2);
+    s = make_surface(&sc.mesh, sc.tangents, 1, TBN_PIXEL_VERTEX_BITANGENT);
+    t = texel_map(&sc.mesh, MAP, MAP);
+    for (i = 0; i < MAP * MAP; i++)
+        if (t[i].triangle != TBN_NO_TRIANGLE) {
+            double n[3];
+            detail_normal(&sc.mesh, &t[i], i, n);
+            texel_put(&obj, i, n);
+        }
+    ASSERT_STATUS(tbn_object_to_tangent_map(&s, t, &obj, TBN_GREEN_DOWN, &whole, 0, MAP), TBN_OK);
+    for (trial = 0; trial < 5; trial++) {
+        uint32_t row = 0;
+        memset(parts.pixels, 0, MAP * MAP * 3);
+        while (row < MAP) {
+            uint32_t end = row + (uint32_t)(test_rand_next(&rng) % 20);
+            if (end > MAP)
+                end = MAP;
+            ASSERT_STATUS(tbn_object_to_tangent_map(&s, t, &obj, TBN_GREEN_DOWN, &parts, row, end), TBN_OK);
+            row = end;
+        }
+        ck_assert(memcmp(whole.pixels, parts.pixels, MAP * MAP * 3) == 0);
+    }
+    free(t);
+    free(obj.pixels);
+    free(whole.pixels);
+    free(parts.pixels);
+    space_case_free(&sc);
+}
+END_TEST
+
 /* Random finite frames, zero and parallel tangents, zero and huge object
  * vectors: every written texel is finite, in both directions, every frame. */
 START_TEST(no_nan_for_finite_input)
@@ -1565,6 +1638,8 @@ static Suite *texel_suite(void)
     tcase_add_test(core, outside_the_map_is_clipped);
     tcase_add_test(core, rows_split_any_way);
     tcase_add_test(core, dilate_matches_brute_force);
+    tcase_add_test(core, dilate_ties_by_hand);
+    tcase_add_test(core, space_rows_split_any_way);
     tcase_add_test(core, surface_point_shader_formulas);
     tcase_add_loop_test(core, round_trips, 0, 12);
     tcase_add_loop_test(core, own_normals_are_up, 0, 12);
