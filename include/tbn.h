@@ -744,8 +744,11 @@ typedef struct tbn_texel {
  *     (in double precision), which the map lies well inside.
  * b1 and b2 are the barycentrics of the centre in the triangle's float UVs
  * (computed in double precision and rounded): 1 - b1 - b2, b1 and b2 weigh
- * the corners' UVs into the centre's. A centre within 1/256 texel of an edge
- * may see weights a little outside [0, 1] from the snapping.
+ * the corners' UVs into the centre's. They are clamped into the triangle
+ * (b1, b2 >= 0, b1 + b2 <= 1): a centre within 1/256 texel of an edge, which
+ * the snapping may put a hair outside the float triangle, or a centre covered
+ * by a triangle whose clipped far corner moved its edges, gets the weights of
+ * a point of the triangle.
  * Reads the mesh's texcoords and indices only (positions and normals are
  * ignored); allocates nothing, reads every index once to check it.
  *   texels: the whole map's array (width * height texels); only rows
@@ -781,9 +784,9 @@ size_t tbn_texel_dilate_scratch_size(uint32_t width, uint32_t height);
  * or Inf UVs pads with corner 0 (b1 = b2 = 0), a zero-area one with the
  * nearest point of its longest edge.
  *   scratch: tbn_texel_dilate_scratch_size(width, height) bytes, any alignment.
- * Returns TBN_E_NULL when mesh, texcoords, texels or scratch is NULL (scratch
- * only when it is needed: radius 0 reads and writes nothing beyond the
- * checks); TBN_E_SCRATCH when scratch_size is smaller than asked;
+ * Returns TBN_E_NULL when mesh, texcoords or texels is NULL; TBN_E_SCRATCH
+ * when scratch is NULL or scratch_size is smaller than asked (also for radius
+ * 0, which then writes nothing);
  * TBN_E_RANGE for a bad stride, span or index, a zero width or height, a map
  * of 2^32 - 1 texels or more, or a texel whose triangle is neither
  * TBN_NO_TRIANGLE nor below the mesh's triangle count. Everything is checked

@@ -158,9 +158,21 @@ static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3],
         for (col = lo; col <= hi; col++) {
             tbn_texel *t = &out[col];
             if (t->triangle == TBN_NO_TRIANGLE) {
+                /* Clamped into the triangle: the centre is inside the
+                 * snapped footprint, which rounding (or clipping a corner
+                 * far outside the map) can leave a hair outside the float
+                 * triangle's. */
+                double b1 = b1_row + m->b1_c * (double)col, b2 = b2_row + m->b2_c * (double)col;
+                b1 = b1 > 0.0 ? b1 : 0.0;
+                b2 = b2 > 0.0 ? b2 : 0.0;
+                if (b1 + b2 > 1.0) {
+                    double sum = b1 + b2;
+                    b1 /= sum;
+                    b2 /= sum;
+                }
                 t->triangle = tri;
-                t->b1 = (float)(b1_row + m->b1_c * (double)col);
-                t->b2 = (float)(b2_row + m->b2_c * (double)col);
+                t->b1 = (float)b1;
+                t->b2 = (float)b2;
             }
         }
     }
@@ -412,13 +424,11 @@ tbn_status tbn_texel_dilate(const tbn_mesh *mesh, tbn_texel *texels, uint32_t wi
     for (i = 0; i < count; i++)
         if (texels[i].triangle != TBN_NO_TRIANGLE && (size_t)texels[i].triangle >= mm.triangle_count)
             return TBN_E_RANGE;
+    need = tbn_texel_dilate_scratch_size(width, height);
+    if (!scratch || scratch_size < need)
+        return TBN_E_SCRATCH;
     if (radius == 0)
         return TBN_OK;
-    need = tbn_texel_dilate_scratch_size(width, height);
-    if (!scratch)
-        return TBN_E_NULL;
-    if (scratch_size < need)
-        return TBN_E_SCRATCH;
     base = ((uintptr_t)scratch + 63u) & ~(uintptr_t)63u;
     source = (uint32_t *)base;
     queue = source + count;

@@ -765,7 +765,7 @@ START_TEST(dilate_validation)
         memcpy(copy, g, bytes);
         ASSERT_STATUS(tbn_texel_dilate(NULL, t, N, N, 2, scratch, size), TBN_E_NULL);
         ASSERT_STATUS(tbn_texel_dilate(&mesh, NULL, N, N, 2, scratch, size), TBN_E_NULL);
-        ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 2, NULL, size), TBN_E_NULL);
+        ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 2, NULL, size), TBN_E_SCRATCH);
         ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 2, scratch, size - 1), TBN_E_SCRATCH);
         ASSERT_STATUS(tbn_texel_dilate(&mesh, t, 0, N, 2, scratch, size), TBN_E_RANGE);
         ASSERT_STATUS(tbn_texel_dilate(&mesh, t, 65536, 65536, 2, scratch, size), TBN_E_RANGE);
@@ -776,7 +776,8 @@ START_TEST(dilate_validation)
         ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 2, scratch, size), TBN_E_RANGE);
         mesh = as_mesh(&m);
         ck_assert(memcmp(copy, g, bytes) == 0);
-        ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 0, NULL, 0), TBN_OK);
+        ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 0, NULL, 0), TBN_E_SCRATCH);
+        ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 0, scratch, size), TBN_OK);
         ck_assert(memcmp(copy, g, bytes) == 0);
         ASSERT_STATUS(tbn_texel_dilate(&mesh, t, N, N, 1, scratch + 1, size), TBN_OK);
         ck_assert(guard_intact(g, bytes));

@@ -57,13 +57,18 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     pixel_bytes = (h ? (h - 1) * (stride ? stride : row) + row : 0) + 1;
     pixels = (unsigned char *)malloc(pixel_bytes);
     take_bytes(&in, pixels, pixel_bytes);
-    if (format == TBN_FORMAT_R32F)
-        for (i = 0; i + 4 <= pixel_bytes; i += 4) {
-            float v;
-            memcpy(&v, pixels + i, 4);
-            if (!isfinite(v) || fabsf(v) > 1e6f)
-                image_finite = 0;
-        }
+    if (format == TBN_FORMAT_R32F) {
+        /* Texel by texel at the image's own stride, which need not be a
+         * multiple of 4. */
+        size_t y, x;
+        for (y = 0; y < h; y++)
+            for (x = 0; x < w; x++) {
+                float v;
+                memcpy(&v, pixels + y * (stride ? stride : row) + 4 * x, 4);
+                if (!isfinite(v) || fabsf(v) > 1e6f)
+                    image_finite = 0;
+            }
+    }
     image.pixels = pixels;
     image.width = w;
     image.height = h;
