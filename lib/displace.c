@@ -158,7 +158,9 @@ static void displace_double(const float p[3], const float n[3], double h, double
 }
 
 /* Squared normal lengths in [1e-30, 1e30] and offsets up to 1e20 keep every
- * float product finite and normal. */
+ * float product finite and normal. p, n and out are locals: the callers copy
+ * the caller's arrays in and out, which makes any overlap and any alignment
+ * safe. */
 static inline void displace(const float p[3], const float n[3], float h, float scale, float midlevel, float out[3])
 {
     float d = scale * (h - midlevel), nn = n[0] * n[0] + n[1] * n[1] + n[2] * n[2], k;
@@ -174,20 +176,25 @@ static inline void displace(const float p[3], const float n[3], float h, float s
 
 void tbn_displace(const float p[3], const float n[3], float h, float scale, float midlevel, float out[3])
 {
-    displace(p, n, h, scale, midlevel, out);
+    float pl[3], nl[3], o[3];
+    tbni_getf(pl, p, 3);
+    tbni_getf(nl, n, 3);
+    displace(pl, nl, h, scale, midlevel, o);
+    tbni_putf(out, o, 3);
 }
 
 static inline void displace_vertex(const tbni_mesh *m, const tbni_height_map *map, float scale, float midlevel,
-                                   size_t i, float out[3])
+                                   size_t i, float *out)
 {
-    float p[3], n[3], uv[2];
+    float p[3], n[3], uv[2], o[3];
     tbni_load3(m->positions, m->positions_stride, i, p);
     tbni_load3(m->normals, m->normals_stride, i, n);
     tbni_load2(m->texcoords, m->texcoords_stride, i, uv);
     /* p is read in full before out is written, so out may be positions. The
      * height is rounded to float as tbn_sample_bilinear returns it, so each
      * vertex is exactly tbn_displace of that sample. */
-    displace(p, n, (float)sample(map, uv[0], uv[1]), scale, midlevel, out);
+    displace(p, n, (float)sample(map, uv[0], uv[1]), scale, midlevel, o);
+    tbni_putf(out, o, 3);
 }
 
 void tbni_displace_mesh_scalar(const tbni_mesh *m, const tbni_height_map *map, float scale, float midlevel,

@@ -431,18 +431,19 @@ void tbn_oct_encode(const float n[3], float e[2])
     float v[3], p[3], out[2];
     if (!n || !e)
         return;
-    memcpy(v, n, sizeof v);
+    tbni_getf(v, n, 3);
     oct_project(v, p, out);
-    memcpy(e, out, sizeof out);
+    tbni_putf(e, out, 2);
 }
 
 void tbn_oct_decode(const float e[2], float n[3])
 {
-    float x, y, z, d[3];
+    float x, y, z, d[3], c[2];
     if (!e || !n)
         return;
-    x = e[0] != e[0] ? 0.0f : clamp_unit(e[0]);
-    y = e[1] != e[1] ? 0.0f : clamp_unit(e[1]);
+    tbni_getf(c, e, 2);
+    x = c[0] != c[0] ? 0.0f : clamp_unit(c[0]);
+    y = c[1] != c[1] ? 0.0f : clamp_unit(c[1]);
     z = 1.0f - fabsf(x) - fabsf(y);
     if (z < 0.0f) {
         d[0] = (1.0f - fabsf(y)) * sign_not_zero(x);

@@ -96,18 +96,21 @@ static void duff_tangent(const double n[3], double t[3])
     t[2] = -sign * n[0];
 }
 
-void tbni_frame_build(const float normal[3], const float tangent[4], double frame[9])
+void tbni_frame_build(const float *normal, const float *tangent, double frame[9])
 {
+    float nf[3], tf[4];
     double n[3], t[3], t_len2, perp[3], d, w;
     bool tangent_ok;
 
-    widen3(normal, n);
+    tbni_getf(nf, normal, 3);
+    tbni_getf(tf, tangent, 4);
+    widen3(nf, n);
     if (!tbni_normalize_d(n)) {
         n[0] = 0.0;
         n[1] = 0.0;
         n[2] = 1.0;
     }
-    widen3(tangent, t);
+    widen3(tf, t);
     tangent_ok = tbni_normalize_d(t);
     if (tangent_ok) {
         /* t is unit now, so the rejection test below is relative to |T|. */
@@ -125,7 +128,7 @@ void tbni_frame_build(const float normal[3], const float tangent[4], double fram
     }
     if (!tangent_ok)
         duff_tangent(n, t);
-    w = tangent[3] < 0.0f ? -1.0 : 1.0;
+    w = tf[3] < 0.0f ? -1.0 : 1.0;
     cross3d(n, t, frame + 3);
     frame[3] *= w;
     frame[4] *= w;
@@ -138,73 +141,87 @@ void tbni_frame_build(const float normal[3], const float tangent[4], double fram
     frame[8] = n[2];
 }
 
+/* The small-vector functions below read every input into locals before they
+ * write, so an output may overlap any input in any way. */
 void tbn_frame(const float normal[3], const float tangent[4], float frame[9])
 {
     double f[9];
+    float out[9];
     int k;
     tbni_frame_build(normal, tangent, f);
     for (k = 0; k < 9; k++)
-        frame[k] = (float)f[k];
+        out[k] = (float)f[k];
+    tbni_putf(frame, out, 9);
 }
 
 void tbn_to_tangent(const float frame[9], const float v[3], float out[3])
 {
-    float x = frame[0] * v[0] + frame[1] * v[1] + frame[2] * v[2];
-    float y = frame[3] * v[0] + frame[4] * v[1] + frame[5] * v[2];
-    float z = frame[6] * v[0] + frame[7] * v[1] + frame[8] * v[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
+    float f[9], a[3], o[3];
+    tbni_getf(f, frame, 9);
+    tbni_getf(a, v, 3);
+    o[0] = f[0] * a[0] + f[1] * a[1] + f[2] * a[2];
+    o[1] = f[3] * a[0] + f[4] * a[1] + f[5] * a[2];
+    o[2] = f[6] * a[0] + f[7] * a[1] + f[8] * a[2];
+    tbni_putf(out, o, 3);
 }
 
 void tbn_from_tangent(const float frame[9], const float v[3], float out[3])
 {
-    float x = frame[0] * v[0] + frame[3] * v[1] + frame[6] * v[2];
-    float y = frame[1] * v[0] + frame[4] * v[1] + frame[7] * v[2];
-    float z = frame[2] * v[0] + frame[5] * v[1] + frame[8] * v[2];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
+    float f[9], a[3], o[3];
+    tbni_getf(f, frame, 9);
+    tbni_getf(a, v, 3);
+    o[0] = f[0] * a[0] + f[3] * a[1] + f[6] * a[2];
+    o[1] = f[1] * a[0] + f[4] * a[1] + f[7] * a[2];
+    o[2] = f[2] * a[0] + f[5] * a[1] + f[8] * a[2];
+    tbni_putf(out, o, 3);
 }
 
 /* The fallbacks of the bump functions: the perturbed vector, else base, else +Z. */
-static void normalize_or(double v[3], double base[3], float out[3])
+static void normalize_or(double v[3], double base[3], float *out)
 {
+    static const float up[3] = { 0.0f, 0.0f, 1.0f };
+    float o[3];
     if (tbni_normalize_d(v)) {
-        narrow3(v, out);
+        narrow3(v, o);
+        tbni_putf(out, o, 3);
     } else if (tbni_normalize_d(base)) {
-        narrow3(base, out);
+        narrow3(base, o);
+        tbni_putf(out, o, 3);
     } else {
-        out[0] = 0.0f;
-        out[1] = 0.0f;
-        out[2] = 1.0f;
+        tbni_putf(out, up, 3);
     }
 }
 
 void tbn_bump_perturb(const float n[3], const float t[3], const float b[3], float bu, float bv, float out[3])
 {
+    float nf[3], tf[3], bf[3];
     double nd[3], v[3];
     int k;
-    widen3(n, nd);
+    tbni_getf(nf, n, 3);
+    tbni_getf(tf, t, 3);
+    tbni_getf(bf, b, 3);
+    widen3(nf, nd);
     for (k = 0; k < 3; k++)
-        v[k] = nd[k] + (double)bu * (double)t[k] + (double)bv * (double)b[k];
+        v[k] = nd[k] + (double)bu * (double)tf[k] + (double)bv * (double)bf[k];
     normalize_or(v, nd, out);
 }
 
 void tbn_bump_blinn(const float pu[3], const float pv[3], float fu, float fv, float out[3])
 {
+    static const float up[3] = { 0.0f, 0.0f, 1.0f };
+    float puf[3], pvf[3];
     double u[3], v[3], n[3], n_len, n_x_pv[3], n_x_pu[3], perturbed[3];
     int k;
-    widen3(pu, u);
-    widen3(pv, v);
+    tbni_getf(puf, pu, 3);
+    tbni_getf(pvf, pv, 3);
+    widen3(puf, u);
+    widen3(pvf, v);
     cross3d(u, v, n);
     n_len = sqrt(dot3d(n, n));
     /* Squares of finite floats' products stay finite in double, so a zero or
      * non-finite n_len means a degenerate or non-finite surface. */
     if (!(n_len > 0.0) || !isfinite(n_len)) {
-        out[0] = 0.0f;
-        out[1] = 0.0f;
-        out[2] = 1.0f;
+        tbni_putf(out, up, 3);
         return;
     }
     cross3d(n, v, n_x_pv);
@@ -222,7 +239,8 @@ void tbn_bump_blinn(const float pu[3], const float pv[3], float fu, float fv, fl
 static void light_vertex_reference(const tbni_mesh *m, const float *tangents, const tbni_light *light,
                                    size_t i, float *out)
 {
-    float n[3];
+    static const float up[3] = { 0.0f, 0.0f, 1.0f };
+    float n[3], o[3];
     double frame[9], l[3], v[3];
     tbni_load3(m->normals, m->normals_stride, i, n);
     tbni_frame_build(n, tangents + 4 * i, frame);
@@ -238,12 +256,11 @@ static void light_vertex_reference(const tbni_mesh *m, const float *tangents, co
     v[1] = dot3d(frame + 3, l);
     v[2] = dot3d(frame + 6, l);
     if (tbni_normalize_d(v)) {
-        narrow3(v, out + 3 * i);
+        narrow3(v, o);
+        tbni_putf(out + 3 * i, o, 3);
     } else {
         /* At the light, or a non-finite position. */
-        out[3 * i + 0] = 0.0f;
-        out[3 * i + 1] = 0.0f;
-        out[3 * i + 2] = 1.0f;
+        tbni_putf(out + 3 * i, up, 3);
     }
 }
 
@@ -268,9 +285,9 @@ void tbni_light_to_tangent_float(const tbni_mesh *m, const float *tangents, cons
 {
     size_t i;
     for (i = begin; i < end; i++) {
-        float n[3], t[4], l[3], nn, tt, inv, d, pp, x, y, z, bx, by, bz, vv;
+        float n[3], t[4], l[3], o[3], nn, tt, inv, d, pp, x, y, z, bx, by, bz, vv;
         tbni_load3(m->normals, m->normals_stride, i, n);
-        memcpy(t, tangents + 4 * i, sizeof t);
+        tbni_getf(t, tangents + 4 * i, 4);
         if (light->point) {
             float p[3];
             tbni_load3(m->positions, m->positions_stride, i, p);
@@ -320,9 +337,10 @@ void tbni_light_to_tangent_float(const tbni_mesh *m, const float *tangents, cons
             continue;
         }
         inv = 1.0f / sqrtf(vv);
-        out[3 * i + 0] = x * inv;
-        out[3 * i + 1] = y * inv;
-        out[3 * i + 2] = z * inv;
+        o[0] = x * inv;
+        o[1] = y * inv;
+        o[2] = z * inv;
+        tbni_putf(out + 3 * i, o, 3);
     }
 }
 
@@ -527,15 +545,17 @@ void tbni_light_to_tangent_fast(const tbni_mesh *m, const float *tangents, const
     tbni_light_to_tangent_float(m, tangents, light, out, begin, end);
 }
 
-tbn_status tbn_light_to_tangent(const tbn_mesh *mesh, const float *tangents, const float light[4], float *out)
+tbn_status tbn_light_to_tangent(const tbn_mesh *mesh, const float *tangents, const float light_in[4], float *out)
 {
     tbni_mesh m;
     tbni_light resolved;
     tbn_status status;
+    float light[4];
     double l[3];
 
-    if (!mesh || !tangents || !light || !out)
+    if (!mesh || !tangents || !light_in || !out)
         return TBN_E_NULL;
+    tbni_getf(light, light_in, 4);
     if (!isfinite(light[0]) || !isfinite(light[1]) || !isfinite(light[2]) || !isfinite(light[3]))
         return TBN_E_RANGE;
     resolved.point = light[3] != 0.0f;

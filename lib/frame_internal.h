@@ -9,8 +9,9 @@
 #include "internal.h"
 
 /* tbn_frame in double precision: rows T, B, N, orthonormal and finite for any
- * input (the fallbacks are tbn_frame's). */
-void tbni_frame_build(const float normal[3], const float tangent[4], double frame[9]);
+ * input (the fallbacks are tbn_frame's). normal (3 floats) and tangent (4) are
+ * the caller's and may have any alignment. */
+void tbni_frame_build(const float *normal, const float *tangent, double frame[9]);
 
 /* Normalises v in place, scaling first so that no finite input overflows or
  * underflows. Returns false (v untouched) when v is zero or not finite. */

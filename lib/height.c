@@ -527,7 +527,7 @@ tbn_status tbn_height_bump(const tbn_image *height, const tbn_height_options *op
         double bottom = (double)b[1][0][i] + fx * ((double)b[1][1][i] - (double)b[1][0][i]);
         b[0][0][i] = (float)(top + fy * (bottom - top));
     }
-    *bu = b[0][0][0];
-    *bv = b[0][0][1];
+    tbni_putf(bu, &b[0][0][0], 1);
+    tbni_putf(bv, &b[0][0][1], 1);
     return TBN_OK;
 }

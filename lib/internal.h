@@ -114,6 +114,29 @@ static inline void tbni_load3(const void *base, size_t stride, size_t i, float o
     memcpy(out, tbni_element(base, stride, i), 3 * sizeof(float));
 }
 
+/* Every array a caller passes may have any alignment (tbn.h, conventions), so
+ * nothing is read or written through the caller's float or uint32_t pointers
+ * themselves: these copy count floats through void pointers, which a compiler
+ * cannot assume aligned, and fixed-size copies compile to plain loads and
+ * stores. */
+static inline void tbni_getf(float *dst, const void *src, size_t count)
+{
+    memcpy(dst, src, count * sizeof(float));
+}
+
+static inline void tbni_putf(void *dst, const float *src, size_t count)
+{
+    memcpy(dst, src, count * sizeof(float));
+}
+
+/* Index i of a caller's index array, which may have any alignment. */
+static inline uint32_t tbni_index(const uint32_t *indices, size_t i)
+{
+    uint32_t v;
+    memcpy(&v, (const unsigned char *)(const void *)indices + i * sizeof v, sizeof v);
+    return v;
+}
+
 static inline bool tbni_isfinite3(const float v[3])
 {
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
@@ -147,7 +170,7 @@ tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
 
 static inline size_t tbni_corner_vertex(const tbni_mesh *m, size_t corner)
 {
-    return m->indices ? (size_t)m->indices[corner] : corner;
+    return m->indices ? (size_t)tbni_index(m->indices, corner) : corner;
 }
 
 /* ---- Images ---- */

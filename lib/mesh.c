@@ -68,7 +68,7 @@ tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
         if (tbni_check_array(mesh->indices, mesh->index_count, 0, sizeof(uint32_t)) != TBN_OK)
             return TBN_E_RANGE;
         for (i = 0; i < mesh->index_count; i++)
-            if ((size_t)mesh->indices[i] >= mesh->vertex_count)
+            if ((size_t)tbni_index(mesh->indices, i) >= mesh->vertex_count)
                 return TBN_E_RANGE;
     }
     *out = m;

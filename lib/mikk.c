@@ -1450,10 +1450,8 @@ static bool mark_split(const mikk_ctx *x, size_t k, uint32_t *split)
 
 static inline void put(float *o, const float t[3], float sign)
 {
-    o[0] = t[0];
-    o[1] = t[1];
-    o[2] = t[2];
-    o[3] = sign;
+    const float v[4] = { t[0], t[1], t[2], sign };
+    tbni_putf(o, v, 4);
 }
 
 /* The members' tangents, summed in ascending face order as the reference
@@ -1763,11 +1761,8 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
 
     /* Corners no group reaches keep the reference's initial space. */
     for (c = 0; c < x.m.corner_count; c++) {
-        float *o = corner_tangents + 4 * c;
-        o[0] = 1.0f;
-        o[1] = 0.0f;
-        o[2] = 0.0f;
-        o[3] = -1.0f;
+        static const float unreached[4] = { 1.0f, 0.0f, 0.0f, -1.0f };
+        tbni_putf(corner_tangents + 4 * c, unreached, 4);
     }
     weld(&x);
     seen = triangle_pass(&x, level);

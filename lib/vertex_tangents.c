@@ -208,9 +208,9 @@ static inline float dot3(const float a[3], const float b[3])
 }
 
 /* The kernels below repeat these operations in this order, lane by lane. */
-static void finish_vertex(const float sums[8], const float normal[3], float out[4])
+static void finish_vertex(const float sums[8], const float normal[3], float *tangent)
 {
-    float n[3], t[3], b[3], p[3], cross[3], inv, d, pp, tt, test, s, a, fb;
+    float out[4], n[3], t[3], b[3], p[3], cross[3], inv, d, pp, tt, test, s, a, fb;
     uint32_t nbits, tbits, bbits;
     bool t_ok, b_ok;
 
@@ -252,6 +252,7 @@ static void finish_vertex(const float sums[8], const float normal[3], float out[
         out[1] = p[1] * inv;
         out[2] = p[2] * inv;
         out[3] = (b_ok && test < 0.0f) ? -1.0f : 1.0f;
+        tbni_putf(tangent, out, 4);
         return;
     }
     /* The first basis vector of Duff et al. 2017 (their revised, branch-free form). */
@@ -262,6 +263,7 @@ static void finish_vertex(const float sums[8], const float normal[3], float out[
     out[1] = s * fb;
     out[2] = -s * n[0];
     out[3] = 1.0f;
+    tbni_putf(tangent, out, 4);
 }
 
 void tbni_vertex_finish_scalar(const tbni_mesh *mesh, const float *acc, size_t begin, size_t end,
@@ -423,7 +425,7 @@ prefetch_triangle(const unsigned char *positions, size_t ps, const unsigned char
 {
     int k;
     for (k = 0; k < 3; k++) {
-        size_t v = corners[k];
+        size_t v = tbni_index(corners, (size_t)k);
         _mm_prefetch((const char *)(positions + v * ps), _MM_HINT_T0);
         _mm_prefetch((const char *)(texcoords + v * ts), _MM_HINT_T0);
         _mm_prefetch((const char *)(acc + TBNI_VERTEX_ACC_FLOATS * v), _MM_HINT_T0);
@@ -453,24 +455,26 @@ lengyel_loop_avx2(const tbni_mesh *mesh, float *acc, size_t ps, size_t ts)
         else if (end - tri == BLOCK_TRIANGLES)
             index_range_avx2(indices + 3 * tri, 3 * BLOCK_TRIANGLES, &low, &high);
         else
-            for (k = 3 * tri; k < 3 * end; k++)
-                high = indices[k] > high ? indices[k] : high;
+            for (k = 3 * tri; k < 3 * end; k++) {
+                size_t x = tbni_index(indices, k);
+                high = x > high ? x : high;
+            }
         if (high >= zeroed)
             zeroed = zero_ahead(acc, zeroed, high, vertex_count);
         if (indices && high != last && high - low > SCATTERED_SPAN && end + PREFETCH_TRIANGLES <= count) {
             for (; tri < end; tri++) {
                 prefetch_triangle(positions, ps, texcoords, ts, acc, indices + 3 * (tri + PREFETCH_TRIANGLES));
-                lengyel_triangle_avx2(positions, ps, texcoords, ts, acc, false, indices[3 * tri],
-                                      indices[3 * tri + 1], indices[3 * tri + 2]);
+                lengyel_triangle_avx2(positions, ps, texcoords, ts, acc, false, tbni_index(indices, 3 * tri),
+                                      tbni_index(indices, 3 * tri + 1), tbni_index(indices, 3 * tri + 2));
             }
         } else if (indices && high != last) {
             for (; tri < end; tri++)
-                lengyel_triangle_avx2(positions, ps, texcoords, ts, acc, false, indices[3 * tri],
-                                      indices[3 * tri + 1], indices[3 * tri + 2]);
+                lengyel_triangle_avx2(positions, ps, texcoords, ts, acc, false, tbni_index(indices, 3 * tri),
+                                      tbni_index(indices, 3 * tri + 1), tbni_index(indices, 3 * tri + 2));
         } else if (indices) {
             for (; tri < end; tri++)
-                lengyel_triangle_avx2(positions, ps, texcoords, ts, acc, true, indices[3 * tri],
-                                      indices[3 * tri + 1], indices[3 * tri + 2]);
+                lengyel_triangle_avx2(positions, ps, texcoords, ts, acc, true, tbni_index(indices, 3 * tri),
+                                      tbni_index(indices, 3 * tri + 1), tbni_index(indices, 3 * tri + 2));
         } else if (high != last) {
             for (; tri < end; tri++)
                 lengyel_triangle_avx2(positions, ps, texcoords, ts, acc, false, 3 * tri, 3 * tri + 1, 3 * tri + 2);
