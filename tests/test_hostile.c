@@ -6,11 +6,16 @@
  * naive edge pairing or tangent split quadratic (one triangle repeated, a
  * million triangles on one edge or around one vertex) must finish within a
  * Check timeout of 2 s at a million triangles: a timeout, not a timing test.
- * TBN_HOSTILE_TRIANGLES sets another size (for runs under valgrind). */
+ * TBN_HOSTILE_TRIANGLES sets another size (for runs under valgrind).
+ * Hostile layouts: outputs that overlap inputs by any number of bytes, and
+ * every array argument at every misaligned byte offset, which must give the
+ * results of separate, aligned arrays (run under UBSan to prove no misaligned
+ * access is left). */
 #include <config.h>
 
 #include <stdint.h>
 
+#include "every_call.h"
 #include "testutil.h"
 
 enum { GRID = 24, GRID_VERTS = (GRID + 1) * (GRID + 1), GRID_INDICES = GRID * GRID * 6 };
@@ -512,10 +517,328 @@ START_TEST(every_triangle_around_one_vertex)
 }
 END_TEST
 
+/* ---- Overlap: the small-vector functions against every partial overlap ---- */
+
+/* One small-vector function as arrays in and one array out, so that one loop
+ * can slide the output across each input. */
+typedef struct vector_call {
+    const char *name;
+    int inputs;
+    int length[6]; /* floats of each input */
+    int out_length;
+    void (*call)(const float *const in[6], float *out);
+} vector_call;
+
+static void call_basis_t(const float *const in[6], float *out)
+{
+    float b[3];
+    ck_assert(tbn_triangle_basis(in[0], in[1], in[2], in[3], in[4], in[5], out, b) == TBN_OK);
+}
+
+static void call_basis_b(const float *const in[6], float *out)
+{
+    float t[3];
+    ck_assert(tbn_triangle_basis(in[0], in[1], in[2], in[3], in[4], in[5], t, out) == TBN_OK);
+}
+
+static void call_oct_encode(const float *const in[6], float *out) { tbn_oct_encode(in[0], out); }
+static void call_oct_decode(const float *const in[6], float *out) { tbn_oct_decode(in[0], out); }
+static void call_frame(const float *const in[6], float *out) { tbn_frame(in[0], in[1], out); }
+static void call_to_tangent(const float *const in[6], float *out) { tbn_to_tangent(in[0], in[1], out); }
+static void call_from_tangent(const float *const in[6], float *out) { tbn_from_tangent(in[0], in[1], out); }
+static void call_perturb(const float *const in[6], float *out) { tbn_bump_perturb(in[0], in[1], in[2], 0.4f, -0.3f, out); }
+static void call_blinn(const float *const in[6], float *out) { tbn_bump_blinn(in[0], in[1], 0.2f, 0.1f, out); }
+static void call_displace(const float *const in[6], float *out) { tbn_displace(in[0], in[1], 0.9f, 2.0f, 0.5f, out); }
+
+static const vector_call vector_calls[] = {
+    { "tbn_triangle_basis (tangent)", 6, { 3, 3, 3, 2, 2, 2 }, 3, call_basis_t },
+    { "tbn_triangle_basis (bitangent)", 6, { 3, 3, 3, 2, 2, 2 }, 3, call_basis_b },
+    { "tbn_oct_encode", 1, { 3 }, 2, call_oct_encode },
+    { "tbn_oct_decode", 1, { 2 }, 3, call_oct_decode },
+    { "tbn_frame", 2, { 3, 4 }, 9, call_frame },
+    { "tbn_to_tangent", 2, { 9, 3 }, 3, call_to_tangent },
+    { "tbn_from_tangent", 2, { 9, 3 }, 3, call_from_tangent },
+    { "tbn_bump_perturb", 3, { 3, 3, 3 }, 3, call_perturb },
+    { "tbn_bump_blinn", 2, { 3, 3 }, 3, call_blinn },
+    { "tbn_displace", 2, { 3, 3 }, 3, call_displace },
+};
+
+/* Distinct values in (-1, 1) for input j, component k: a proper UV
+ * triangle, a tangent not along the normal, a frame with no zero entry. */
+static float input_value(int j, int k)
+{
+    return sinf(1.3f * (float)(7 * j + k) + 0.4f);
+}
+
+START_TEST(vector_outputs_may_overlap_inputs_anyhow)
+{
+    const vector_call *f = &vector_calls[_i];
+    float separate[6][9], expected[9];
+    unsigned char buffer[256];
+    const float *in[6] = { NULL, NULL, NULL, NULL, NULL, NULL };
+    int j, k, shift;
+    for (j = 0; j < f->inputs; j++) {
+        for (k = 0; k < f->length[j]; k++)
+            separate[j][k] = input_value(j, k);
+        in[j] = separate[j];
+    }
+    f->call(in, expected);
+    /* The output slides byte by byte from just before input j to just past
+     * it: every partial overlap, float-aligned or not. */
+    for (j = 0; j < f->inputs; j++) {
+        int reach = 4 * (f->length[j] > f->out_length ? f->length[j] : f->out_length);
+        for (shift = -reach; shift <= reach; shift++) {
+            const int at = 96;
+            float got[9];
+            memset(buffer, 0, sizeof buffer);
+            memcpy(buffer + at, separate[j], (size_t)f->length[j] * sizeof(float));
+            in[j] = (const float *)(const void *)(buffer + at);
+            f->call(in, (float *)(void *)(buffer + at + shift));
+            memcpy(got, buffer + at + shift, (size_t)f->out_length * sizeof(float));
+            ck_assert_msg(memcmp(got, expected, (size_t)f->out_length * sizeof(float)) == 0,
+                          "%s: output %+d bytes from input %d differs from separate arrays", f->name, shift, j);
+            in[j] = separate[j];
+        }
+    }
+}
+END_TEST
+
+START_TEST(displace_partial_overlap_example)
+{
+    float buffer[8] = { 1, 2, 3, 0, 0, 0, 0, 0 }, n[3] = { 0, 0, 1 };
+    int shift;
+    for (shift = 0; shift <= 3; shift++) {
+        memcpy(buffer, (const float[3]){ 1, 2, 3 }, sizeof n);
+        tbn_displace(buffer, n, 1.0f, 2.0f, 0.5f, buffer + shift);
+        ASSERT_VEC3_NEAR(buffer + shift, 1, 2, 4, 0);
+    }
+}
+END_TEST
+
+/* ---- Alignment: every array argument at byte offsets 1, 2 and 3 ---- */
+
+/* A growing byte log of everything the calls return and write, so that one
+ * memcmp compares a run at an offset with the run on aligned arrays. */
+typedef struct layout_log {
+    unsigned char *bytes;
+    size_t size, room;
+} layout_log;
+
+static void log_bytes(layout_log *l, const void *p, size_t n)
+{
+    if (l->size + n > l->room) {
+        l->room = 2 * (l->size + n);
+        l->bytes = (unsigned char *)realloc(l->bytes, l->room);
+        ck_assert_ptr_nonnull(l->bytes);
+    }
+    memcpy(l->bytes + l->size, p, n);
+    l->size += n;
+}
+
+static void log_status(layout_log *l, tbn_status s)
+{
+    int v = (int)s;
+    log_bytes(l, &v, sizeof v);
+}
+
+/* Up to this many copies live at once: each a malloc block (aligned for any
+ * type) used from byte offset off. */
+enum { LAYOUT_COPIES = 24 };
+
+typedef struct layout {
+    unsigned off;
+    void *blocks[LAYOUT_COPIES];
+    int count;
+} layout;
+
+static void *at_offset(layout *a, const void *src, size_t bytes)
+{
+    unsigned char *block = (unsigned char *)malloc(bytes + 4);
+    ck_assert_ptr_nonnull(block);
+    ck_assert_int_lt(a->count, LAYOUT_COPIES);
+    a->blocks[a->count++] = block;
+    memset(block, 0x5A, bytes + 4);
+    if (src)
+        memcpy(block + a->off, src, bytes);
+    return block + a->off;
+}
+
+static void layout_free(layout *a)
+{
+    while (a->count > 0)
+        free(a->blocks[--a->count]);
+}
+
+/* Every entry point that takes arrays, with each array at byte offset off
+ * from an aligned address (off 0 is the reference run). */
+static void every_array_call(const every_input *src, unsigned off, layout_log *l)
+{
+    layout a;
+    const size_t pos_bytes = sizeof src->positions, tex_bytes = sizeof src->texcoords;
+    float *positions, *normals, *texcoords, *unit, *tangents, *out;
+    uint32_t *indices;
+    unsigned char *scratch, *h8, *h16, *h32, *pixels;
+    size_t scratch_size, k;
+    tbn_mesh mesh;
+    int w, e, f;
+
+    memset(&a, 0, sizeof a);
+    a.off = off;
+    positions = (float *)at_offset(&a, src->positions, pos_bytes);
+    normals = (float *)at_offset(&a, src->normals, pos_bytes);
+    texcoords = (float *)at_offset(&a, src->texcoords, tex_bytes);
+    indices = (uint32_t *)at_offset(&a, src->indices, sizeof src->indices);
+    unit = (float *)at_offset(&a, src->unit_normals, sizeof src->unit_normals);
+    h8 = (unsigned char *)at_offset(&a, src->height8, sizeof src->height8);
+    h32 = (unsigned char *)at_offset(&a, src->height32, sizeof src->height32);
+    h16 = (unsigned char *)at_offset(&a, NULL, 2 * EC_MAP * EC_MAP);
+    for (k = 0; k < EC_MAP * EC_MAP; k++) {
+        uint16_t v = (uint16_t)(src->height8[k] * 257u ^ (unsigned)k);
+        memcpy(h16 + 2 * k, &v, 2);
+    }
+    memset(&mesh, 0, sizeof mesh);
+    mesh.positions = positions;
+    mesh.normals = normals;
+    mesh.texcoords = texcoords;
+    mesh.vertex_count = EC_VERTS;
+    mesh.indices = indices;
+    mesh.index_count = EC_INDICES;
+    {
+        const size_t a_size = tbn_vertex_tangents_scratch_size(EC_VERTS), b_size = tbn_mikk_scratch_size(&mesh);
+        scratch_size = a_size > b_size ? a_size : b_size;
+    }
+    scratch = (unsigned char *)at_offset(&a, NULL, scratch_size);
+    tangents = (float *)at_offset(&a, NULL, EC_INDICES * 4 * sizeof(float));
+    out = (float *)at_offset(&a, NULL, EC_INDICES * 4 * sizeof(float));
+
+    /* Triangle bases: six inputs, two outputs, all unaligned. */
+    log_status(l, tbn_triangle_basis(positions, positions + 3 * 30, positions + 3 * 31, texcoords,
+                                     texcoords + 2 * 30, texcoords + 2 * 31, out, out + 3));
+    log_bytes(l, out, 6 * sizeof(float));
+
+    /* Vertex and MikkTSpace tangents, indexed and as a triangle list. */
+    for (w = 0; w < 3; w++) {
+        log_status(l, tbn_vertex_tangents(&mesh, (tbn_weighting)w, tangents, scratch, scratch_size));
+        log_bytes(l, tangents, EC_VERTS * 4 * sizeof(float));
+    }
+    log_status(l, tbn_mikk_tangents(&mesh, out, scratch, scratch_size));
+    log_bytes(l, out, EC_INDICES * 4 * sizeof(float));
+    {
+        tbn_mesh list = mesh;
+        list.indices = NULL;
+        list.vertex_count = EC_VERTS / 3 * 3;
+        log_status(l, tbn_vertex_tangents(&list, TBN_WEIGHT_LENGYEL, out, scratch, scratch_size));
+        log_bytes(l, out, list.vertex_count * 4 * sizeof(float));
+        log_status(l, tbn_mikk_tangents(&list, out, scratch, scratch_size));
+        log_bytes(l, out, list.vertex_count * 4 * sizeof(float));
+    }
+
+    /* Light vectors (directional and point) and displacement, out of place
+     * and in place. */
+    {
+        float *light = (float *)at_offset(&a, (const float[4]){ 2, 3, 4, 1 }, 4 * sizeof(float));
+        float *moved;
+        tbn_image img = { h8, EC_MAP, EC_MAP, 0, TBN_FORMAT_R8 };
+        log_status(l, tbn_vertex_tangents(&mesh, TBN_WEIGHT_LENGYEL, tangents, scratch, scratch_size));
+        log_status(l, tbn_light_to_tangent(&mesh, tangents, light, out));
+        log_bytes(l, out, EC_VERTS * 3 * sizeof(float));
+        light[3] = 0;
+        log_status(l, tbn_light_to_tangent(&mesh, tangents, light, out));
+        log_bytes(l, out, EC_VERTS * 3 * sizeof(float));
+        for (f = 0; f < 3; f++) {
+            static const tbn_format formats[3] = { TBN_FORMAT_R8, TBN_FORMAT_R16, TBN_FORMAT_R32F };
+            img.pixels = f == 0 ? h8 : f == 1 ? h16 : h32;
+            img.format = formats[f];
+            log_status(l, tbn_displace_mesh(&mesh, &img, 0.1f, 0.5f, TBN_WRAP_REPEAT, TBN_WRAP_CLAMP, out));
+            log_bytes(l, out, EC_VERTS * 3 * sizeof(float));
+            {
+                float s = tbn_sample_bilinear(&img, 0.3f, -0.7f, TBN_WRAP_MIRROR, TBN_WRAP_REPEAT);
+                log_bytes(l, &s, sizeof s);
+            }
+        }
+        moved = (float *)at_offset(&a, src->positions, pos_bytes);
+        mesh.positions = moved;
+        img.pixels = h8;
+        img.format = TBN_FORMAT_R8;
+        log_status(l, tbn_displace_mesh(&mesh, &img, 0.1f, 0.5f, TBN_WRAP_REPEAT, TBN_WRAP_CLAMP, moved));
+        log_bytes(l, moved, pos_bytes);
+        mesh.positions = positions;
+    }
+
+    /* Height maps to normal maps, bump slopes. */
+    pixels = (unsigned char *)at_offset(&a, NULL, EC_MAP * EC_MAP * 12);
+    for (f = 0; f < 3; f++) {
+        static const tbn_format in_formats[3] = { TBN_FORMAT_R8, TBN_FORMAT_R16, TBN_FORMAT_R32F };
+        static const tbn_format out_formats[7] = { TBN_FORMAT_RG8, TBN_FORMAT_RG16, TBN_FORMAT_RGB8,
+                                                   TBN_FORMAT_RGBA8, TBN_FORMAT_RGB16, TBN_FORMAT_RGBA16,
+                                                   TBN_FORMAT_RGB32F };
+        static const size_t out_bytes[7] = { 2, 4, 3, 4, 6, 8, 12 };
+        tbn_image height = { f == 0 ? h8 : f == 1 ? h16 : h32, EC_MAP, EC_MAP, 0, in_formats[f] };
+        tbn_height_options o;
+        float *bu = (float *)at_offset(&a, NULL, 2 * sizeof(float));
+        int g;
+        tbn_height_options_default(&o);
+        o.filter = (tbn_filter)(2 * f);
+        for (g = 0; g < 7; g++) {
+            tbn_image normal = { pixels, EC_MAP, EC_MAP, 0, out_formats[g] };
+            log_status(l, tbn_height_to_normal(&height, &o, &normal));
+            log_status(l, tbn_height_to_normal_rows(&height, &o, &normal, 3, EC_MAP - 5));
+            log_bytes(l, pixels, EC_MAP * EC_MAP * out_bytes[g]);
+        }
+        log_status(l, tbn_height_bump(&height, &o, 0.3f, 0.7f, bu, bu + 1));
+        log_bytes(l, bu, 2 * sizeof(float));
+    }
+
+    /* Encodings, packed and at an odd stride. */
+    for (e = 0; e < EC_ENCODINGS; e++) {
+        unsigned char *codes = (unsigned char *)scratch;
+        log_status(l, tbn_encode_normals((tbn_encoding)e, unit, EC_NORMALS, 0, codes));
+        log_bytes(l, codes, EC_NORMALS * tbn_encoding_size((tbn_encoding)e));
+        log_status(l, tbn_decode_normals((tbn_encoding)e, codes, EC_NORMALS, out, 0));
+        log_bytes(l, out, EC_NORMALS * 3 * sizeof(float));
+        log_status(l, tbn_encode_normals((tbn_encoding)e, positions, EC_NORMALS / 2, 17, codes));
+        log_bytes(l, codes, EC_NORMALS / 2 * tbn_encoding_size((tbn_encoding)e));
+        log_status(l, tbn_decode_normals((tbn_encoding)e, codes, EC_NORMALS / 2, out, 17));
+        log_bytes(l, out, (EC_NORMALS / 2) * 17);
+    }
+
+    /* The small-vector functions, inputs and outputs unaligned. */
+    tbn_oct_encode(unit + 30, out);
+    tbn_oct_decode(out, out + 2);
+    tbn_frame(normals + 3 * 40, tangents + 4 * 40, out + 5);
+    tbn_to_tangent(out + 5, positions + 3 * 7, out + 14);
+    tbn_from_tangent(out + 5, out + 14, out + 17);
+    tbn_bump_perturb(normals + 3 * 40, out + 5, out + 8, 0.2f, -0.1f, out + 20);
+    tbn_bump_blinn(out + 5, out + 8, 0.05f, 0.02f, out + 23);
+    tbn_displace(positions + 3 * 40, normals + 3 * 40, 0.8f, 0.1f, 0.5f, out + 26);
+    log_bytes(l, out, 29 * sizeof(float));
+
+    layout_free(&a);
+}
+
+START_TEST(every_array_may_be_unaligned)
+{
+    static every_input in;
+    layout_log aligned = { NULL, 0, 0 }, shifted = { NULL, 0, 0 };
+    unsigned off;
+    every_input_build(&in);
+    every_array_call(&in, 0, &aligned);
+    for (off = 1; off <= 3; off++) {
+        shifted.size = 0;
+        every_array_call(&in, off, &shifted);
+        ck_assert_uint_eq(shifted.size, aligned.size);
+        ck_assert_msg(memcmp(shifted.bytes, aligned.bytes, aligned.size) == 0,
+                      "arrays at byte offset %u give other results than aligned ones", off);
+    }
+    free(aligned.bytes);
+    free(shifted.bytes);
+}
+END_TEST
+
 static Suite *hostile_suite(void)
 {
     Suite *s = suite_create("hostile");
-    TCase *limits = tcase_create("limits"), *topology;
+    TCase *limits = tcase_create("limits"), *topology, *arrays;
     tcase_set_timeout(limits, 60);
     tcase_add_test(limits, mesh_sizes_that_overflow);
     tcase_add_test(limits, mesh_strides);
@@ -533,6 +856,13 @@ static Suite *hostile_suite(void)
     tcase_add_test(topology, every_triangle_on_one_edge);
     tcase_add_test(topology, every_triangle_around_one_vertex);
     suite_add_tcase(s, topology);
+    arrays = tcase_create("arrays");
+    tcase_set_timeout(arrays, 60);
+    tcase_add_loop_test(arrays, vector_outputs_may_overlap_inputs_anyhow, 0,
+                        (int)(sizeof vector_calls / sizeof vector_calls[0]));
+    tcase_add_test(arrays, displace_partial_overlap_example);
+    tcase_add_test(arrays, every_array_may_be_unaligned);
+    suite_add_tcase(s, arrays);
     return s;
 }
 
