@@ -23,9 +23,24 @@
  *     in object space is v' = [T; B; N] v in tangent space.
  *   - Vertex arrays are strided: a pointer, a count and a stride in bytes, where
  *     0 means tightly packed. Any stride at least as large as the element is
- *     accepted; elements need not be aligned (they are read with memcpy).
+ *     accepted.
  *   - Indices are uint32_t, three per triangle; a NULL index pointer means the
  *     vertices are taken in order, three per triangle.
+ *   - Alignment: every array argument may have any alignment, in whole or per
+ *     element: indices, vertex arrays, tangents, the small vectors (float v[3]
+ *     and the like), outputs, image pixels, encoded normals and scratch. The
+ *     library reads and writes them through memcpy, which costs nothing on the
+ *     supported targets, so a vertex struct packed to odd offsets or a file
+ *     image in memory is read where it lies. The structs passed by pointer
+ *     (tbn_mesh, tbn_image, tbn_height_options) are ordinary C objects and
+ *     need their natural alignment.
+ *   - Overlap: the functions on single vectors (tbn_triangle_basis, tbn_oct_*,
+ *     tbn_frame, tbn_to_tangent, tbn_from_tangent, tbn_bump_*, tbn_displace)
+ *     read every input before they write, so an output may overlap any input,
+ *     exactly or partly, by any number of bytes. The outputs of a function with
+ *     two (tbn_triangle_basis, tbn_height_bump) must not overlap each other.
+ *     Every other function's outputs must not overlap its inputs or scratch,
+ *     except where its entry says so (tbn_displace_mesh can work in place).
  *   - A function that can fail returns tbn_status and, on failure, writes
  *     nothing to any of its outputs.
  *   - An enum argument out of range gives TBN_E_RANGE, except tbn_format and
@@ -108,9 +123,9 @@ typedef struct tbn_mesh {
  *     scale-invariant: scaling every UV by any factor does not change which
  *     triangles are degenerate. Also when any input is NaN or Inf, or when T
  *     or B would overflow float.
- * The outputs may alias the inputs. Degenerate positions (a zero-area triangle
- * in space with a proper UV triangle) are not an error: T and B are then
- * parallel or zero, which is the exact answer. */
+ * Degenerate positions (a zero-area triangle in space with a proper UV
+ * triangle) are not an error: T and B are then parallel or zero, which is the
+ * exact answer. */
 tbn_status tbn_triangle_basis(const float p0[3], const float p1[3], const float p2[3],
                               const float uv0[2], const float uv1[2], const float uv2[2],
                               float tangent[3], float bitangent[3]);
@@ -178,12 +193,10 @@ size_t tbn_vertex_tangents_scratch_size(size_t vertex_count);
  *   mesh: positions, normals and texcoords are all required; indices may be
  *     NULL for a non-indexed triangle list (then index_count is ignored and
  *     vertex_count must be a multiple of 3). Strides are in bytes, 0 for
- *     packed, otherwise at least the element (12, 12 and 8 bytes); elements
- *     need not be aligned.
- *   tangents: room for vertex_count * 4 floats; must not overlap the mesh's
- *     arrays or scratch.
- *   scratch: at least tbn_vertex_tangents_scratch_size(vertex_count) bytes, any
- *     alignment; its contents on return are unspecified.
+ *     packed, otherwise at least the element (12, 12 and 8 bytes).
+ *   tangents: room for vertex_count * 4 floats.
+ *   scratch: at least tbn_vertex_tangents_scratch_size(vertex_count) bytes;
+ *     its contents on return are unspecified.
  * Returns TBN_OK, or, writing nothing to tangents:
  *   TBN_E_NULL when mesh, positions, normals, texcoords or tangents is NULL.
  *   TBN_E_RANGE when weighting is not a tbn_weighting; a stride is non-zero and
@@ -268,10 +281,9 @@ size_t tbn_mikk_scratch_size(const tbn_mesh *mesh);
  *     triangle list of vertex_count corners); a corner count that is not a
  *     multiple of 3, a stride smaller than its element, or an index >=
  *     vertex_count gives TBN_E_RANGE.
- *   corner_tangents: 4 floats a corner, packed; must not overlap the mesh
- *     arrays or scratch. NULL gives TBN_E_NULL.
- *   scratch, scratch_size: at least tbn_mikk_scratch_size(mesh) bytes, any
- *     alignment; NULL or smaller gives TBN_E_SCRATCH (also for an empty mesh).
+ *   corner_tangents: 4 floats a corner, packed. NULL gives TBN_E_NULL.
+ *   scratch, scratch_size: at least tbn_mikk_scratch_size(mesh) bytes; NULL
+ *     or smaller gives TBN_E_SCRATCH (also for an empty mesh).
  * Returns TBN_OK, or an error having written nothing. Thread safety: no state
  * is kept; calls may run at once on shared inputs with separate scratch. */
 tbn_status tbn_mikk_tangents(const tbn_mesh *mesh, float *corner_tangents, void *scratch, size_t scratch_size);
@@ -459,9 +471,8 @@ size_t tbn_encoding_size(tbn_encoding encoding);
  * vectors and vectors with a NaN or Inf component encode as +Z. RG8 and RG16 keep the upper hemisphere only: a normal with
  * z < 0 encodes as its mirror image (x, y, -z), i.e. x and y are kept.
  * The result is bit-identical on every SIMD path and the scalar one.
- *   normals: count vectors of 3 floats, stride bytes apart (0 = packed, 12);
- *     any alignment. Must not overlap out.
- *   out: count * size bytes; any alignment.
+ *   normals: count vectors of 3 floats, stride bytes apart (0 = packed, 12).
+ *   out: count * size bytes.
  *   Returns TBN_E_FORMAT for an unknown encoding (checked first); TBN_E_NULL
  *   when normals or out is NULL (even when count is 0); TBN_E_RANGE for a stride in 1..11 or
  *   when count * size or the span of the normals overflows. count 0 writes
@@ -483,9 +494,8 @@ tbn_status tbn_encode_normals(tbn_encoding encoding, const float *normals, size_
  *     as -1), unfolded by tbn_oct_decode, normalised. Computed in exact
  *     integer arithmetic before the normalisation.
  * The result is bit-identical on every SIMD path and the scalar one.
- *   in: count * tbn_encoding_size(encoding) bytes; any alignment. Must not
- *     overlap normals.
- *   normals: count vectors, stride bytes apart; any alignment.
+ *   in: count * tbn_encoding_size(encoding) bytes.
+ *   normals: count vectors, stride bytes apart.
  *   Returns TBN_E_FORMAT for an unknown encoding (checked first); TBN_E_NULL
  *   when in or normals is NULL (even when count is 0); TBN_E_RANGE for a stride in
  *   1..11 or when a size overflows. On failure nothing is written.
@@ -496,12 +506,12 @@ tbn_status tbn_decode_normals(tbn_encoding encoding, const void *in, size_t coun
 /* The unquantised octahedral map of one vector: e in [-1, 1]^2, as defined
  * above. n need not be unit length; a zero vector or one with a NaN or Inf
  * component gives e = (0, 0), the code of +Z. Does nothing when n or e is
- * NULL. e may alias n. */
+ * NULL. */
 void tbn_oct_encode(const float n[3], float e[2]);
 
 /* The inverse of tbn_oct_encode: the unit vector of octahedral coordinates e.
  * Components are clamped to [-1, 1] first; a NaN component reads as 0. Every
- * e gives a unit vector. Does nothing when e or n is NULL. n may alias e. */
+ * e gives a unit vector. Does nothing when e or n is NULL. */
 void tbn_oct_decode(const float e[2], float n[3]);
 
 /* ======================================================================
@@ -524,20 +534,18 @@ void tbn_oct_decode(const float e[2], float n[3]);
  *     by the tangent of the branchless basis of Duff et al. 2017 ("Building an
  *     Orthonormal Basis, Revisited"), a function of N alone; for N = (0, 0, 1)
  *     that tangent is (1, 0, 0).
- * Any finite input, however large or small, gives a finite frame.
- * frame may overlap normal or tangent. */
+ * Any finite input, however large or small, gives a finite frame. */
 void tbn_frame(const float normal[3], const float tangent[4], float frame[9]);
 
 /* Object space to tangent space: out = [T; B; N] v = (T.v, B.v, N.v), with the
  * rows as tbn_frame writes them. Plain float arithmetic: the frame is used as
  * given (not re-orthonormalised), out is not normalised, and NaN or Inf in v or
- * frame propagate by IEEE rules (a zero v gives a zero out). out may overlap
- * v. */
+ * frame propagate by IEEE rules (a zero v gives a zero out). */
 void tbn_to_tangent(const float frame[9], const float v[3], float out[3]);
 
 /* Tangent space to object space: out = T v[0] + B v[1] + N v[2], the transpose
  * of tbn_to_tangent and its inverse for an orthonormal frame. Arithmetic,
- * NaN and Inf as in tbn_to_tangent. out may overlap v. */
+ * NaN and Inf as in tbn_to_tangent. */
 void tbn_from_tangent(const float frame[9], const float v[3], float out[3]);
 
 /* The unit vector from each vertex toward a light, in that vertex's tangent
@@ -560,7 +568,7 @@ void tbn_from_tangent(const float frame[9], const float v[3], float out[3]);
  * indices and index_count are ignored (neither read nor checked), so any
  * vertex count is accepted.
  *   tangents: vertex_count * 4 floats, packed, as tbn_vertex_tangents writes.
- *   out: vertex_count * 3 floats, packed; must not overlap the inputs.
+ *   out: vertex_count * 3 floats, packed.
  * Returns TBN_E_NULL when mesh, normals, positions (point light), tangents,
  * light or out is NULL; TBN_E_RANGE for a bad stride or an array span that
  * overflows, or when a light component is NaN or Inf or a point light's
@@ -574,7 +582,7 @@ tbn_status tbn_light_to_tangent(const tbn_mesh *mesh, const float *tangents, con
  * Works in double precision, so finite input never overflows. When the
  * perturbed vector is zero or not finite (a NaN or Inf anywhere), out is N
  * normalised, and when N is also zero or not finite, out is (0, 0, 1): out is
- * always a finite unit vector. out may overlap the inputs. */
+ * always a finite unit vector. */
 void tbn_bump_perturb(const float n[3], const float t[3], const float b[3], float bu, float bv,
                       float out[3]);
 
@@ -587,8 +595,7 @@ void tbn_bump_perturb(const float n[3], const float t[3], const float b[3], floa
  * (F times the change of the normal) are parallel to N to first order, so the
  * direction is off by O(F^2) only. Works in double precision. When pu x pv is
  * zero or not finite, out is (0, 0, 1); when the perturbed vector is zero or
- * not finite, out is N normalised. out is always a finite unit vector and may
- * overlap the inputs. */
+ * not finite, out is N normalised. out is always a finite unit vector. */
 void tbn_bump_blinn(const float pu[3], const float pv[3], float fu, float fv, float out[3]);
 
 /* Moves a point along its normal by a height, as Blender's Displace modifier
@@ -599,7 +606,7 @@ void tbn_bump_blinn(const float pu[3], const float pv[3], float fu, float fv, fl
  * double precision instead, so finite input never overflows in the middle (a
  * result beyond float range becomes +-Inf). When n is zero or not finite, or
  * d is not finite even in double (NaN or Inf h, scale or midlevel), out = p.
- * NaN or Inf in p carry through. out may overlap the inputs. */
+ * NaN or Inf in p carry through. */
 void tbn_displace(const float p[3], const float n[3], float h, float scale, float midlevel, float out[3]);
 
 /* Bilinear sample of a height map at texture coordinate (u, v): texel (i, j)
