@@ -1259,6 +1259,125 @@ START_TEST(displace_mesh_nan_vertices)
 }
 END_TEST
 
+/* Each light and displacement path alone (scalar reference, float path, SSE2
+ * and AVX2 kernels, the dispatched one) with its arrays at byte offsets 1, 2
+ * and 3 gives the bits it gives on aligned arrays; under UBSan this proves
+ * that no path dereferences a misaligned pointer, including the kernels this
+ * CPU would not dispatch to. */
+typedef void (*light_path)(const tbni_mesh *, const float *, const tbni_light *, float *, size_t, size_t);
+
+#if defined(TBNI_SSE2)
+static void light_sse2_then_float(const tbni_mesh *m, const float *t, const tbni_light *l, float *out, size_t b,
+                                  size_t e)
+{
+    tbni_light_to_tangent_float(m, t, l, out, tbni_light_to_tangent_sse2(m, t, l, out, b, e), e);
+}
+#endif
+#if defined(TBNI_AVX2)
+static void light_avx2_then_float(const tbni_mesh *m, const float *t, const tbni_light *l, float *out, size_t b,
+                                  size_t e)
+{
+    tbni_light_to_tangent_float(m, t, l, out, tbni_light_to_tangent_avx2(m, t, l, out, b, e), e);
+}
+#endif
+
+static const light_path light_paths[] = {
+    tbni_light_to_tangent_scalar, tbni_light_to_tangent_float, tbni_light_to_tangent_fast,
+#if defined(TBNI_SSE2)
+    light_sse2_then_float,
+#endif
+#if defined(TBNI_AVX2)
+    light_avx2_then_float,
+#endif
+};
+
+enum { UNALIGNED_N = 203 };
+
+/* The vertex arrays at byte offset off (0: aligned), and the mesh on them. */
+typedef struct shifted_vertices {
+    unsigned char block[4][4 * UNALIGNED_N * sizeof(float) + 4];
+    float *pos, *nrm, *tan, *uv;
+    tbni_mesh m;
+} shifted_vertices;
+
+static void shifted_build(shifted_vertices *s, int off, uint64_t seed)
+{
+    tbn_mesh mesh;
+    int i, k;
+    s->pos = (float *)(void *)(s->block[0] + off);
+    s->nrm = (float *)(void *)(s->block[1] + off);
+    s->tan = (float *)(void *)(s->block[2] + off);
+    s->uv = (float *)(void *)(s->block[3] + off);
+    for (i = 0; i < UNALIGNED_N; i++) {
+        float p[3], n[3], t[4], uv[2];
+        for (k = 0; k < 3; k++) {
+            p[k] = (float)(2 * test_rand_unit(&seed) - 1);
+            n[k] = (float)(test_rand_unit(&seed) - 0.5);
+            t[k] = (float)(test_rand_unit(&seed) - 0.5);
+        }
+        t[3] = (i & 1) ? 1.0f : -1.0f;
+        uv[0] = (float)(3 * test_rand_unit(&seed) - 1);
+        uv[1] = (float)(3 * test_rand_unit(&seed) - 1);
+        memcpy((unsigned char *)s->pos + 12 * i, p, sizeof p);
+        memcpy((unsigned char *)s->nrm + 12 * i, n, sizeof n);
+        memcpy((unsigned char *)s->tan + 16 * i, t, sizeof t);
+        memcpy((unsigned char *)s->uv + 8 * i, uv, sizeof uv);
+    }
+    memset(&mesh, 0, sizeof mesh);
+    mesh.positions = s->pos;
+    mesh.normals = s->nrm;
+    mesh.texcoords = s->uv;
+    mesh.vertex_count = UNALIGNED_N;
+    ASSERT_STATUS(tbni_mesh_check_vertices(&mesh, TBNI_NEED_POSITIONS | TBNI_NEED_NORMALS | TBNI_NEED_TEXCOORDS,
+                                           &s->m),
+                  TBN_OK);
+}
+
+START_TEST(paths_take_unaligned_arrays)
+{
+    static shifted_vertices aligned, shifted;
+    static unsigned char out_block[2][3 * UNALIGNED_N * sizeof(float) + 4], pixels[2][16 * 16 * 4 + 4];
+    const tbni_light lights[2] = { { { 1.5f, -0.5f, 2 }, true }, { { 0.6f, 0, 0.8f }, false } };
+    float *want = (float *)(void *)out_block[0];
+    uint64_t rng = 5;
+    size_t p, i;
+    int off, which, f, fast;
+    shifted_build(&aligned, 0, 5);
+    for (i = 0; i < sizeof pixels[0]; i++)
+        pixels[0][i] = (unsigned char)(test_rand_next(&rng) >> 56);
+    for (off = 1; off <= 3; off++) {
+        float *out = (float *)(void *)(out_block[1] + off);
+        shifted_build(&shifted, off, 5);
+        memcpy(pixels[1] + off, pixels[0], sizeof pixels[0] - 4);
+        for (which = 0; which < 2; which++)
+            for (p = 0; p < sizeof light_paths / sizeof light_paths[0]; p++) {
+                light_paths[p](&aligned.m, aligned.tan, &lights[which], want, 0, UNALIGNED_N);
+                light_paths[p](&shifted.m, shifted.tan, &lights[which], out, 0, UNALIGNED_N);
+                ck_assert_msg(memcmp(out, want, 3 * UNALIGNED_N * sizeof(float)) == 0,
+                              "light path %u, light %d, offset %d", (unsigned)p, which, off);
+            }
+        for (f = 0; f < 3; f++)
+            for (fast = 0; fast < 2; fast++) {
+                static const tbn_format formats[3] = { TBN_FORMAT_R8, TBN_FORMAT_R16, TBN_FORMAT_R32F };
+                tbn_image a = { pixels[0], 16, 16, 0, formats[f] }, s = { pixels[1] + off, 16, 16, 0, formats[f] };
+                tbni_height_map am, sm;
+                a.width = s.width = f == 2 ? 12 : 16;
+                ASSERT_STATUS(tbni_height_map_check(&a, TBN_WRAP_REPEAT, TBN_WRAP_MIRROR, &am), TBN_OK);
+                ASSERT_STATUS(tbni_height_map_check(&s, TBN_WRAP_REPEAT, TBN_WRAP_MIRROR, &sm), TBN_OK);
+                if (fast) {
+                    tbni_displace_mesh_fast(&aligned.m, &am, 0.3f, 0.5f, want, 0, UNALIGNED_N);
+                    tbni_displace_mesh_fast(&shifted.m, &sm, 0.3f, 0.5f, out, 0, UNALIGNED_N);
+                } else {
+                    tbni_displace_mesh_scalar(&aligned.m, &am, 0.3f, 0.5f, want, 0, UNALIGNED_N);
+                    tbni_displace_mesh_scalar(&shifted.m, &sm, 0.3f, 0.5f, out, 0, UNALIGNED_N);
+                }
+                ck_assert_msg(memcmp(out, want, 3 * UNALIGNED_N * sizeof(float)) == 0,
+                              "displace path %d, format %d, offset %d", fast, f, off);
+            }
+    }
+}
+END_TEST
+
 static Suite *frame_suite(void)
 {
     Suite *s = suite_create("frame");
@@ -1278,6 +1397,7 @@ static Suite *frame_suite(void)
     tcase_add_test(core, light_on_a_sphere);
     tcase_add_test(core, light_matches_frame_composition);
     tcase_add_test(core, light_fast_path_matches_reference);
+    tcase_add_test(core, paths_take_unaligned_arrays);
     tcase_add_test(core, light_strided_and_indices_ignored);
     tcase_add_test(core, bump_perturb_by_hand);
     tcase_add_test(core, blinn_on_a_plane);

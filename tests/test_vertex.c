@@ -980,6 +980,53 @@ START_TEST(empty_meshes)
 }
 END_TEST
 
+/* Each path (scalar and SIMD), each weighting, indexed and as a triangle
+ * list, with positions, normals, UVs, indices, tangents and scratch all at
+ * byte offset 1, 2 or 3 (_i + 1): the bits of aligned arrays, and under UBSan
+ * no misaligned access. The grid is large enough for the AVX2 blocks of 64
+ * triangles and their prefetches. */
+START_TEST(paths_take_unaligned_arrays)
+{
+    const size_t off = (size_t)_i + 1;
+    test_mesh g = bumpy_mesh(60, 40, 3);
+    const size_t vb = g.vertex_count * 12, ub = g.vertex_count * 8, ib = g.index_count * 4;
+    const size_t tb = g.vertex_count * 16, sb = tbn_vertex_tangents_scratch_size(g.vertex_count);
+    unsigned char *block = (unsigned char *)malloc(2 * vb + ub + ib + tb + sb + 6 * 8);
+    unsigned char *p = block + off, *n = p + vb + 8, *uv = n + vb + 8, *idx = uv + ub + 8, *out = idx + ib + 8;
+    unsigned char *scratch = out + tb + 8;
+    tbn_mesh mesh, aligned = view(&g);
+    int path, w, list;
+    ck_assert_ptr_nonnull(block);
+    memcpy(p, g.p, vb);
+    memcpy(n, g.n, vb);
+    memcpy(uv, g.uv, ub);
+    memcpy(idx, g.idx, ib);
+    memset(&mesh, 0, sizeof mesh);
+    mesh.positions = (const float *)(const void *)p;
+    mesh.normals = (const float *)(const void *)n;
+    mesh.texcoords = (const float *)(const void *)uv;
+    for (list = 0; list < 2; list++) {
+        mesh.vertex_count = aligned.vertex_count = list ? g.vertex_count / 3 * 3 : g.vertex_count;
+        mesh.indices = list ? NULL : (const uint32_t *)(const void *)idx;
+        aligned.indices = list ? NULL : g.idx;
+        mesh.index_count = aligned.index_count = list ? 0 : g.index_count;
+        for (path = TBNI_VERTEX_PATH_SCALAR; path <= TBNI_VERTEX_PATH_SIMD; path++)
+            for (w = 0; w < 3; w++) {
+                float *want = tangents_path(&aligned, (tbn_weighting)w, (tbni_vertex_path)path);
+                ASSERT_STATUS(tbni_vertex_tangents_path(&mesh, (tbn_weighting)w, (float *)(void *)out, scratch, sb,
+                                                        (tbni_vertex_path)path),
+                              TBN_OK);
+                ck_assert_msg(memcmp(out, want, mesh.vertex_count * 16) == 0,
+                              "path %d, weighting %d, %s, offset %u", path, w, list ? "list" : "indexed",
+                              (unsigned)off);
+                free(want);
+            }
+    }
+    free(block);
+    mesh_free(&g);
+}
+END_TEST
+
 static Suite *vertex_suite(void)
 {
     Suite *s = suite_create("vertex");
@@ -1005,6 +1052,7 @@ static Suite *vertex_suite(void)
     tcase_add_test(limits, bad_inputs);
     tcase_add_test(limits, scratch_size_overflow);
     tcase_add_loop_test(limits, scratch_any_alignment, 0, 64);
+    tcase_add_loop_test(limits, paths_take_unaligned_arrays, 0, 3);
     tcase_add_test(limits, empty_meshes);
     suite_add_tcase(s, core);
     suite_add_tcase(s, limits);
