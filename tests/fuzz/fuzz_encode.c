@@ -24,14 +24,14 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    fuzz_input in = { data, size };
+    fuzz_input in = fuzz_begin(data, size);
     unsigned encoding = take_u8(&in) % 14;
     size_t count = take_u8(&in) % 70, stride = take_stride(&in, 12), code_size = tbn_encoding_size((tbn_encoding)encoding);
     size_t step = stride ? stride : 12, float_bytes = (count ? (count - 1) * step + 12 : 0) + 1;
     size_t code_bytes = count * (code_size ? code_size : 4) + 1, i;
-    unsigned char *floats = (unsigned char *)malloc(float_bytes);
-    unsigned char *codes = (unsigned char *)malloc(code_bytes);
-    unsigned char *decoded = (unsigned char *)malloc(float_bytes);
+    unsigned char *floats = (unsigned char *)fuzz_malloc(float_bytes);
+    unsigned char *codes = (unsigned char *)fuzz_malloc(code_bytes);
+    unsigned char *decoded = (unsigned char *)fuzz_malloc(float_bytes);
     tbn_status status;
 
     for (i = 0; i < float_bytes; i++)
@@ -71,8 +71,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         tbn_oct_decode(e, n);
         check(unit(n), "oct_decode not unit length");
     }
-    free(floats);
-    free(codes);
-    free(decoded);
+    fuzz_free(floats);
+    fuzz_free(codes);
+    fuzz_free(decoded);
     return 0;
 }

@@ -25,7 +25,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    fuzz_input in = { data, size };
+    fuzz_input in = fuzz_begin(data, size);
     uint8_t flags = take_u8(&in);
     uint32_t w = take_u8(&in) % 40, h = take_u8(&in) % 40;
     unsigned in_format = take_u8(&in) % 12, out_format = take_u8(&in) % 12;
@@ -44,9 +44,9 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         in_stride = in_row ? in_row - 1 : 1;
     in_bytes = (h ? (h - 1) * (in_stride ? in_stride : in_row) + in_row : 0) + 1;
     out_bytes = (h ? (h - 1) * (out_stride ? out_stride : out_row) + out_row : 0) + 1;
-    pixels = (unsigned char *)malloc(in_bytes);
-    out = (unsigned char *)malloc(out_bytes);
-    copy = (unsigned char *)malloc(out_bytes);
+    pixels = (unsigned char *)fuzz_malloc(in_bytes);
+    out = (unsigned char *)fuzz_malloc(out_bytes);
+    copy = (unsigned char *)fuzz_malloc(out_bytes);
     take_bytes(&in, pixels, in_bytes);
     if (in_format == TBN_FORMAT_R32F) {
         for (i = 0; i + 4 <= in_bytes; i += 4) {
@@ -114,8 +114,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             check(isfinite(bu) && isfinite(bv), "non-finite bump for finite input");
     }
     memcpy(copy, out, out_bytes);
-    free(pixels);
-    free(out);
-    free(copy);
+    fuzz_free(pixels);
+    fuzz_free(out);
+    fuzz_free(copy);
     return 0;
 }

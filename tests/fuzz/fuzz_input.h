@@ -17,6 +17,35 @@ typedef struct fuzz_input {
     size_t size;
 } fuzz_input;
 
+/* The byte offset, 0 to 3, at which every array of the current input starts:
+ * the header lets any array have any alignment, so the harnesses hand the
+ * library misaligned arrays too. It comes from the input's length, so the
+ * corpus keeps its meaning. Harnesses read their arrays back with memcpy. */
+static size_t fuzz_offset;
+
+static inline fuzz_input fuzz_begin(const uint8_t *data, size_t size)
+{
+    fuzz_input in;
+    in.data = data;
+    in.size = size;
+    fuzz_offset = size % 4;
+    return in;
+}
+
+static inline void *fuzz_malloc(size_t n)
+{
+    unsigned char *block = (unsigned char *)malloc(n + 4);
+    if (!block)
+        abort();
+    return block + fuzz_offset;
+}
+
+static inline void fuzz_free(void *p)
+{
+    if (p)
+        free((unsigned char *)p - fuzz_offset);
+}
+
 static inline void take_bytes(fuzz_input *in, void *out, size_t n)
 {
     size_t k = n < in->size ? n : in->size;
@@ -76,10 +105,8 @@ static inline size_t take_stride(fuzz_input *in, size_t element)
 static inline float *take_float_array(fuzz_input *in, size_t n, size_t stride, size_t floats)
 {
     size_t step = stride ? stride : floats * sizeof(float), bytes = n ? (n - 1) * step + floats * sizeof(float) : 1;
-    unsigned char *buf = (unsigned char *)malloc(bytes);
+    unsigned char *buf = (unsigned char *)fuzz_malloc(bytes);
     size_t i, k;
-    if (!buf)
-        abort();
     memset(buf, 0, bytes);
     for (i = 0; i < n; i++)
         for (k = 0; k < floats; k++) {

@@ -38,7 +38,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
     static const size_t bytes[] = { 1, 2, 4 };
-    fuzz_input in = { data, size };
+    fuzz_input in = fuzz_begin(data, size);
     uint8_t flags = take_u8(&in);
     uint32_t w = take_u8(&in) % 20, h = take_u8(&in) % 20;
     unsigned format = take_u8(&in) % 12;
@@ -55,7 +55,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     int image_finite = 1;
 
     pixel_bytes = (h ? (h - 1) * (stride ? stride : row) + row : 0) + 1;
-    pixels = (unsigned char *)malloc(pixel_bytes);
+    pixels = (unsigned char *)fuzz_malloc(pixel_bytes);
     take_bytes(&in, pixels, pixel_bytes);
     if (format == TBN_FORMAT_R32F)
         for (i = 0; i + 4 <= pixel_bytes; i += 4) {
@@ -89,7 +89,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     mesh.texcoords = texcoords;
     mesh.texcoords_stride = ts;
     mesh.vertex_count = (flags & 2) ? SIZE_MAX / 4 : vertex_count;
-    out = (unsigned char *)malloc(vertex_count * 12 + 1);
+    out = (unsigned char *)fuzz_malloc(vertex_count * 12 + 1);
 
     scale = take_coordinate(&in);
     midlevel = take_coordinate(&in);
@@ -142,11 +142,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         if (tame(p, 3) && tame(n, 3) && tame(&bu, 1) && tame(&bv, 1) && tame(&scale, 1))
             check(finite(o, 3), "displace not finite for tame input");
     }
-    free(pixels);
-    free(positions);
-    free(normals);
-    free(texcoords);
-    free(tangents);
-    free(out);
+    fuzz_free(pixels);
+    fuzz_free(positions);
+    fuzz_free(normals);
+    fuzz_free(texcoords);
+    fuzz_free(tangents);
+    fuzz_free(out);
     return 0;
 }

@@ -45,9 +45,12 @@ static void check_tangents(const char *who, const float *t, size_t n, int mikk)
 {
     size_t i;
     for (i = 0; i < n; i++) {
-        const float *v = t + 4 * i;
-        double len = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
-        int length_ok = mikk ? mikk_length_promised(v, len) : fabs(len - 1.0) < 1e-5;
+        float v[4];
+        double len;
+        int length_ok;
+        memcpy(v, (const unsigned char *)(const void *)t + 16 * i, sizeof v);
+        len = sqrt((double)v[0] * v[0] + (double)v[1] * v[1] + (double)v[2] * v[2]);
+        length_ok = mikk ? mikk_length_promised(v, len) : fabs(len - 1.0) < 1e-5;
         if (!length_ok || !(v[3] == 1.0f || v[3] == -1.0f))
             fprintf(stderr, "%s: tangent %zu = (%a, %a, %a, %g), length %.9g\n", who, i, v[0], v[1], v[2], v[3],
                     len);
@@ -61,7 +64,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    fuzz_input in = { data, size };
+    fuzz_input in = fuzz_begin(data, size);
     uint8_t flags = take_u8(&in);
     size_t vertex_count = take_u8(&in) % 48;
     size_t ps = take_stride(&in, 12), ns = take_stride(&in, 12), ts = take_stride(&in, 8);
@@ -79,11 +82,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     normals = take_float_array(&in, vertex_count, ns, 3);
     texcoords = take_float_array(&in, vertex_count, ts, 2);
     if (indexed) {
-        indices = (uint32_t *)malloc(index_count * sizeof(uint32_t) + 1);
+        indices = (uint32_t *)fuzz_malloc(index_count * sizeof(uint32_t) + 1);
         for (i = 0; i < index_count; i++) {
             /* Mostly valid, sometimes at or past the end. */
             uint8_t r = take_u8(&in);
-            indices[i] = vertex_count ? (uint32_t)(r % (vertex_count + (r > 250 ? 3 : 0))) : r;
+            uint32_t index = vertex_count ? (uint32_t)(r % (vertex_count + (r > 250 ? 3 : 0))) : r;
+            memcpy((unsigned char *)(void *)indices + 4 * i, &index, sizeof index);
         }
     }
     memset(&mesh, 0, sizeof mesh);
@@ -107,8 +111,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (scratch_size && scratch_size < (1u << 20)) {
         size_t given = (flags & 0x80) ? scratch_size - 1 : scratch_size;
         out_bytes = vertex_count * 4 * sizeof(float) + 1;
-        out = (unsigned char *)malloc(out_bytes);
-        scratch = (unsigned char *)malloc(given + 1);
+        out = (unsigned char *)fuzz_malloc(out_bytes);
+        scratch = (unsigned char *)fuzz_malloc(given + 1);
         memset(out, FILL, out_bytes);
         status = tbn_vertex_tangents(&mesh, (tbn_weighting)weighting, (float *)(void *)out, scratch, given);
         if (status == TBN_OK) {
@@ -119,8 +123,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         } else {
             check(untouched(out, out_bytes, FILL), "failed call wrote its output");
         }
-        free(out);
-        free(scratch);
+        fuzz_free(out);
+        fuzz_free(scratch);
     }
 
     /* MikkTSpace tangents, one per corner. */
@@ -129,8 +133,8 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (scratch_size && scratch_size < (1u << 22)) {
         size_t given = (flags & 0x40) ? scratch_size / 2 : scratch_size;
         out_bytes = corners * 4 * sizeof(float) + 1;
-        out = (unsigned char *)malloc(out_bytes);
-        scratch = (unsigned char *)malloc(given + 1);
+        out = (unsigned char *)fuzz_malloc(out_bytes);
+        scratch = (unsigned char *)fuzz_malloc(given + 1);
         memset(out, FILL, out_bytes);
         status = tbn_mikk_tangents(&mesh, (float *)(void *)out, scratch, given);
         if (status == TBN_OK) {
@@ -140,12 +144,12 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         } else {
             check(untouched(out, out_bytes, FILL), "failed mikk call wrote its output");
         }
-        free(out);
-        free(scratch);
+        fuzz_free(out);
+        fuzz_free(scratch);
     }
-    free(positions);
-    free(normals);
-    free(texcoords);
-    free(indices);
+    fuzz_free(positions);
+    fuzz_free(normals);
+    fuzz_free(texcoords);
+    fuzz_free(indices);
     return 0;
 }
