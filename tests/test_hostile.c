@@ -742,7 +742,7 @@ static void every_array_call(const every_input *src, unsigned off, layout_log *l
         log_status(l, tbn_vertex_tangents(&mesh, TBN_WEIGHT_LENGYEL, tangents, scratch, scratch_size));
         log_status(l, tbn_light_to_tangent(&mesh, tangents, light, out));
         log_bytes(l, out, EC_VERTS * 3 * sizeof(float));
-        light[3] = 0;
+        memset(light + 3, 0, sizeof(float));
         log_status(l, tbn_light_to_tangent(&mesh, tangents, light, out));
         log_bytes(l, out, EC_VERTS * 3 * sizeof(float));
         for (f = 0; f < 3; f++) {
