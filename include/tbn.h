@@ -30,11 +30,10 @@
  *     small vectors such as float v[3], outputs, image pixels, encoded normals
  *     and scratch) may start at any byte address, and a stride need not be a
  *     multiple of anything. The library reads and writes them through memcpy,
- *     which compiles to the loads and stores aligned code would use, so a
- *     vertex struct packed to odd offsets or a file image in memory is read
- *     where it lies. The structs passed by pointer (tbn_mesh, tbn_image,
- *     tbn_height_options) are ordinary C objects and need their natural
- *     alignment.
+ *     which compiles to plain loads and stores (no call), so a vertex struct
+ *     packed to odd offsets or a file image in memory is read where it lies.
+ *     The structs passed by pointer (tbn_mesh, tbn_image, tbn_height_options)
+ *     are ordinary C objects and need their natural alignment.
  *   - Overlap: the functions on single vectors (tbn_triangle_basis, tbn_oct_*,
  *     tbn_frame, tbn_to_tangent, tbn_from_tangent, tbn_bump_*, tbn_displace)
  *     read every input before they write, so an output may overlap any input,
