@@ -34,7 +34,7 @@ static unsigned char *take_image(fuzz_input *in, uint32_t w, uint32_t h, int out
     image->height = h;
     image->row_stride = (f & 0x40) ? row + (f & 7) : 0;
     *bytes = (image->row_stride ? image->row_stride : row) * h + 1;
-    p = (unsigned char *)malloc(*bytes);
+    p = (unsigned char *)fuzz_malloc(*bytes);
     if (!p)
         abort();
     if (output)
@@ -50,7 +50,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    fuzz_input in = { data, size };
+    fuzz_input in = fuzz_begin(data, size);
     uint8_t flags = take_u8(&in);
     size_t vertex_count = take_u8(&in) % 24;
     size_t ps = take_stride(&in, 12), ns = take_stride(&in, 12), ts = take_stride(&in, 8);
@@ -70,10 +70,11 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     normals = take_float_array(&in, vertex_count, ns, 3);
     texcoords = take_float_array(&in, vertex_count, ts, 2);
     if (indexed) {
-        indices = (uint32_t *)malloc(index_count * sizeof(uint32_t) + 1);
+        indices = (uint32_t *)fuzz_malloc(index_count * sizeof(uint32_t) + 1);
         for (i = 0; i < index_count; i++) {
             uint8_t r = take_u8(&in);
-            indices[i] = vertex_count ? (uint32_t)(r % (vertex_count + (r > 250 ? 3 : 0))) : r;
+            uint32_t index = vertex_count ? (uint32_t)(r % (vertex_count + (r > 250 ? 3 : 0))) : r;
+            memcpy(indices + i, &index, sizeof index); /* the array may be misaligned */
         }
     }
     memset(&mesh, 0, sizeof mesh);
@@ -121,7 +122,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 
     /* A texel map over some rows. */
     texel_bytes = (size_t)w * h * sizeof(tbn_texel) + 1;
-    texels = (tbn_texel *)malloc(texel_bytes);
+    texels = (tbn_texel *)malloc(texel_bytes); /* read back as structs here: aligned */
     memset(texels, FILL, texel_bytes);
     r0 = take_u8(&in) % (h + 2);
     r1 = take_u8(&in) % (h + 2);
@@ -158,7 +159,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     if (scratch_size && scratch_size < (1u << 22)) {
         size_t given = (flags & 0x40) ? scratch_size - 1 : scratch_size;
         tbn_texel *before = (tbn_texel *)malloc(texel_bytes);
-        scratch = (unsigned char *)malloc(given + 1);
+        scratch = (unsigned char *)fuzz_malloc(given + 1);
         memcpy(before, texels, texel_bytes);
         status = tbn_texel_dilate(&mesh, texels, w, h, take_u8(&in) % 8, scratch, given);
         if (status == TBN_OK) {
@@ -174,16 +175,17 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
             check(memcmp(before, texels, texel_bytes) == 0, "failed tbn_texel_dilate changed the map");
         }
         free(before);
-        free(scratch);
+        fuzz_free(scratch);
     }
 
-    /* The two conversions, between images of the map's size (or not). */
+    /* The two conversions: the output has the texel map's size, the input
+     * that size or one column more (which must be refused). */
     {
         uint32_t iw = (flags & 0x80) ? w + 1 : w;
         tbn_green green = (tbn_green)(take_u8(&in) % 3);
         int to_tangent = take_u8(&in) & 1;
         a_bytes = take_image(&in, iw, h, 0, &a, &a_size);
-        b_bytes = take_image(&in, iw, h, 1, &b, &b_size);
+        b_bytes = take_image(&in, w, h, 1, &b, &b_size); /* the texel map's size; a may differ */
         r0 = take_u8(&in) % (h + 2);
         r1 = take_u8(&in) % (h + 2);
         status = to_tangent ? tbn_object_to_tangent_map(&surface, texels, &a, green, &b, r0, r1)
@@ -194,15 +196,15 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         } else {
             check(untouched(b_bytes, b_size, FILL), "failed conversion wrote its output");
         }
-        free(a_bytes);
-        free(b_bytes);
+        fuzz_free(a_bytes);
+        fuzz_free(b_bytes);
     }
 
     free(texels);
-    free(tangents);
-    free(positions);
-    free(normals);
-    free(texcoords);
-    free(indices);
+    fuzz_free(tangents);
+    fuzz_free(positions);
+    fuzz_free(normals);
+    fuzz_free(texcoords);
+    fuzz_free(indices);
     return 0;
 }
