@@ -41,16 +41,6 @@ static double dot3d(const double a[3], const double b[3])
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
 }
 
-static void cross3d(const double a[3], const double b[3], double out[3])
-{
-    double x = a[1] * b[2] - a[2] * b[1];
-    double y = a[2] * b[0] - a[0] * b[2];
-    double z = a[0] * b[1] - a[1] * b[0];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
 static void widen3(const float v[3], double out[3])
 {
     out[0] = (double)v[0];
@@ -129,7 +119,7 @@ void tbni_frame_build(const float *normal, const float *tangent, double frame[9]
     if (!tangent_ok)
         duff_tangent(n, t);
     w = tf[3] < 0.0f ? -1.0 : 1.0;
-    cross3d(n, t, frame + 3);
+    tbni_cross3d(n, t, frame + 3);
     frame[3] *= w;
     frame[4] *= w;
     frame[5] *= w;
@@ -216,7 +206,7 @@ void tbn_bump_blinn(const float pu[3], const float pv[3], float fu, float fv, fl
     tbni_getf(pvf, pv, 3);
     widen3(puf, u);
     widen3(pvf, v);
-    cross3d(u, v, n);
+    tbni_cross3d(u, v, n);
     n_len = sqrt(dot3d(n, n));
     /* Squares of finite floats' products stay finite in double, so a zero or
      * non-finite n_len means a degenerate or non-finite surface. */
@@ -224,8 +214,8 @@ void tbn_bump_blinn(const float pu[3], const float pv[3], float fu, float fv, fl
         tbni_putf(out, up, 3);
         return;
     }
-    cross3d(n, v, n_x_pv);
-    cross3d(n, u, n_x_pu);
+    tbni_cross3d(n, v, n_x_pv);
+    tbni_cross3d(n, u, n_x_pu);
     for (k = 0; k < 3; k++)
         perturbed[k] = n[k] + ((double)fu * n_x_pv[k] - (double)fv * n_x_pu[k]) / n_len;
     normalize_or(perturbed, n, out);

@@ -173,6 +173,17 @@ static inline size_t tbni_corner_vertex(const tbni_mesh *m, size_t corner)
     return m->indices ? (size_t)tbni_index(m->indices, corner) : corner;
 }
 
+/* a x b in double; out may alias a or b. */
+static inline void tbni_cross3d(const double a[3], const double b[3], double out[3])
+{
+    double x = a[1] * b[2] - a[2] * b[1];
+    double y = a[2] * b[0] - a[0] * b[2];
+    double z = a[0] * b[1] - a[1] * b[0];
+    out[0] = x;
+    out[1] = y;
+    out[2] = z;
+}
+
 /* ---- Images ---- */
 
 /* Bytes a pixel of format, or 0 for an unknown format. */

@@ -64,16 +64,6 @@ tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool s
     return TBN_OK;
 }
 
-static inline void cross_d(const double a[3], const double b[3], double out[3])
-{
-    double x = a[1] * b[2] - a[2] * b[1];
-    double y = a[2] * b[0] - a[0] * b[2];
-    double z = a[0] * b[1] - a[1] * b[0];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
-}
-
 static inline double dot_d(const double a[3], const double b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
@@ -101,7 +91,7 @@ void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
                4 * sizeof(float));
         widen(c->n[k], n, 3);
         widen(c->t[k], t, 3);
-        cross_d(n, t, b);
+        tbni_cross3d(n, t, b);
         c->b[k][0] = (float)((double)c->t[k][3] * b[0]);
         c->b[k][1] = (float)((double)c->t[k][3] * b[1]);
         c->b[k][2] = (float)((double)c->t[k][3] * b[2]);
@@ -179,7 +169,7 @@ static inline void surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_fra
         widen(frame, tr, 3);
         widen(frame + 6, nr, 3);
         wr = (double)(float)t[3];
-        cross_d(nr, tr, b);
+        tbni_cross3d(nr, tr, b);
         for (k = 0; k < 3; k++)
             frame[3 + k] = (float)(wr * b[k]);
     } else if (pixel_frame == TBN_PIXEL_VERTEX_BITANGENT) {
@@ -219,7 +209,7 @@ static inline bool frame_invertible(const float frame[9], double bn[3], double *
     widen(frame, t, 3);
     widen(frame + 3, b, 3);
     widen(frame + 6, n, 3);
-    cross_d(b, n, bn);
+    tbni_cross3d(b, n, bn);
     d = dot_d(t, bn);
     scale = dot_d(t, t) * dot_d(b, b) * dot_d(n, n);
     *det = d;
@@ -401,8 +391,8 @@ static inline void solve_frame(const float frame[9], const double bn[3], double 
     widen(frame, t, 3);
     widen(frame + 3, b, 3);
     widen(frame + 6, nn, 3);
-    cross_d(nn, t, c2);
-    cross_d(t, b, c3);
+    tbni_cross3d(nn, t, c2);
+    tbni_cross3d(t, b, c3);
     v[0] = sign * dot_d(n, bn);
     v[1] = sign * dot_d(n, c2);
     v[2] = sign * dot_d(n, c3);
