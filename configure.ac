@@ -52,14 +52,15 @@ AS_IF([test "x$enable_werror" = xyes], [WARN_CXXFLAGS="-Wall -Wextra -Wpedantic 
       [WARN_CXXFLAGS="-Wall -Wextra -Wpedantic"])
 AC_SUBST([WARN_CXXFLAGS])
 
-# SIMD: SSE2 (x86-64) and NEON (AArch64) are chosen at compile time; AVX2
-# kernels are compiled with a target attribute and picked per call. A
-# --disable-simd build runs the scalar reference paths only.
+# SIMD: the SSE2 kernels are the x86-64 baseline; AVX2 and AVX-512F kernels
+# are compiled with target attributes and picked per call (lib/simd.h). There
+# are no NEON kernels: AArch64 runs the scalar references. A --disable-simd
+# build runs the scalar reference paths only.
 AC_ARG_ENABLE([simd],
   [AS_HELP_STRING([--disable-simd], [build the scalar paths only])],
   [], [enable_simd=yes])
-AS_IF([test "x$enable_simd" = xyes],
-      [AC_DEFINE([TBN_USE_SIMD], [1], [Define to 1 to build the SIMD kernels.])])
+AS_IF([test "x$enable_simd" != xyes],
+      [AC_DEFINE([TBN_NO_SIMD], [1], [Define to 1 to build the scalar reference paths only.])])
 
 # Tests.
 PKG_CHECK_MODULES([CHECK], [check >= 0.11.0])

@@ -11,7 +11,7 @@
  * one whose decoded vector is closest to the input.
  *
  * This file holds the public entry points and the scalar reference. The SIMD
- * kernels (encode_sse2.c, encode_avx2.c, both built from encode_kernels.c)
+ * kernels (encode_sse2.c, encode_avx2.c, both built from encode_body.h)
  * repeat its arithmetic operation for operation, so every path writes the same
  * bits (lib/internal.h keeps compilers from fusing a multiply and an add on
  * one path and not on another).
@@ -386,23 +386,92 @@ static tbn_status check_call(tbn_encoding encoding, const void *encoded, const f
     return tbni_check_array(encoded, count, 0, size);
 }
 
+/* A kernel stops at a block holding a vector it leaves to the reference (or
+ * at a tail shorter than a vector): the reference takes the next
+ * RESUME_AFTER normals, which covers the widest block, and the kernel goes on. */
+#define RESUME_AFTER 16
+
+typedef size_t (*encode_kernel)(tbn_encoding, const void *, size_t, size_t, unsigned char *);
+typedef size_t (*decode_kernel)(tbn_encoding, const unsigned char *, size_t, void *, size_t);
+
+static encode_kernel encode_kernel_at(tbni_level level)
+{
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: return tbni_encode_avx2;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: return tbni_encode_sse2;
+#endif
+    default: return NULL;
+    }
+}
+
+static decode_kernel decode_kernel_at(tbni_level level)
+{
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: return tbni_decode_avx2;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: return tbni_decode_sse2;
+#endif
+    default: return NULL;
+    }
+}
+
+void tbni_encode_at(tbni_level level, tbn_encoding encoding, const void *normals, size_t count, size_t stride,
+                    unsigned char *out)
+{
+    const encode_kernel kernel = encode_kernel_at(level);
+    const size_t size = tbn_encoding_size(encoding);
+    const unsigned char *src = (const unsigned char *)normals;
+    size_t i = 0;
+    while (kernel && i < count) {
+        size_t k;
+        i += kernel(encoding, src + i * stride, count - i, stride, out + i * size);
+        k = count - i < RESUME_AFTER ? count - i : RESUME_AFTER;
+        tbni_encode_scalar(encoding, src + i * stride, k, stride, out + i * size);
+        i += k;
+    }
+    if (i < count)
+        tbni_encode_scalar(encoding, src + i * stride, count - i, stride, out + i * size);
+}
+
+void tbni_decode_at(tbni_level level, tbn_encoding encoding, const unsigned char *in, size_t count,
+                    void *normals, size_t stride)
+{
+    const decode_kernel kernel = decode_kernel_at(level);
+    const size_t size = tbn_encoding_size(encoding);
+    unsigned char *dst = (unsigned char *)normals;
+    size_t i = 0, done;
+    if (!kernel) {
+        tbni_decode_scalar(encoding, in, count, normals, stride);
+        return;
+    }
+    if (stride == 12 && count >= TBNI_ENCODE_STREAM_MIN) {
+        /* Up to the first aligned normal, so that the kernel may stream. */
+        while (i < count && (uintptr_t)(dst + 12 * i) % TBNI_ENCODE_STREAM_ALIGN != 0 &&
+               i < TBNI_ENCODE_STREAM_ALIGN)
+            i++;
+        if (i == TBNI_ENCODE_STREAM_ALIGN)
+            i = 0; /* not 4-byte aligned: never aligns, so no streaming */
+        tbni_decode_scalar(encoding, in, i, normals, stride);
+    }
+    done = kernel(encoding, in + i * size, count - i, dst + i * stride, stride);
+    i += done;
+    tbni_decode_scalar(encoding, in + i * size, count - i, dst + i * stride, stride);
+}
+
 tbn_status tbn_encode_normals(tbn_encoding encoding, const float *normals, size_t count, size_t stride, void *out)
 {
     tbn_status status = check_call(encoding, out, normals, count, stride);
     if (status != TBN_OK)
         return status;
-    stride = tbni_stride(stride, 3 * sizeof(float));
-#if defined(TBNI_AVX2)
-    if (tbni_have_avx2()) {
-        tbni_encode_avx2(encoding, normals, count, stride, (unsigned char *)out);
-        return TBN_OK;
-    }
-#endif
-#if defined(TBNI_SSE2)
-    tbni_encode_sse2(encoding, normals, count, stride, (unsigned char *)out);
-#else
-    tbni_encode_scalar(encoding, normals, count, stride, (unsigned char *)out);
-#endif
+    tbni_encode_at(TBNI_LEVEL_BEST, encoding, normals, count, tbni_stride(stride, 3 * sizeof(float)),
+                   (unsigned char *)out);
     return TBN_OK;
 }
 
@@ -411,18 +480,8 @@ tbn_status tbn_decode_normals(tbn_encoding encoding, const void *in, size_t coun
     tbn_status status = check_call(encoding, in, normals, count, stride);
     if (status != TBN_OK)
         return status;
-    stride = tbni_stride(stride, 3 * sizeof(float));
-#if defined(TBNI_AVX2)
-    if (tbni_have_avx2()) {
-        tbni_decode_avx2(encoding, (const unsigned char *)in, count, normals, stride);
-        return TBN_OK;
-    }
-#endif
-#if defined(TBNI_SSE2)
-    tbni_decode_sse2(encoding, (const unsigned char *)in, count, normals, stride);
-#else
-    tbni_decode_scalar(encoding, (const unsigned char *)in, count, normals, stride);
-#endif
+    tbni_decode_at(TBNI_LEVEL_BEST, encoding, (const unsigned char *)in, count, normals,
+                   tbni_stride(stride, 3 * sizeof(float)));
     return TBN_OK;
 }
 

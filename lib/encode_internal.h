@@ -50,30 +50,38 @@ static inline int32_t tbni_enc_max(tbn_encoding encoding)
     X(TBN_ENC_RG8) X(TBN_ENC_RG16) X(TBN_ENC_OCT16) X(TBN_ENC_OCT24) X(TBN_ENC_OCT32) \
     X(TBN_ENC_OCT16_PRECISE) X(TBN_ENC_OCT24_PRECISE) X(TBN_ENC_OCT32_PRECISE)
 
-#if defined(__GNUC__)
-#define TBNI_ALWAYS_INLINE inline __attribute__((always_inline))
-#else
-#define TBNI_ALWAYS_INLINE inline
-#endif
-
 /* The scalar reference: always built, and what the kernels must match bit for bit. */
 void tbni_encode_scalar(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
                         unsigned char *out);
 void tbni_decode_scalar(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals,
                         size_t stride);
 
+/* The test seam: tbn_encode_normals / tbn_decode_normals after validation,
+ * with kernels of at most `level` (TBNI_LEVEL_SCALAR: the reference alone). */
+void tbni_encode_at(tbni_level level, tbn_encoding encoding, const void *normals, size_t count, size_t stride,
+                    unsigned char *out);
+void tbni_decode_at(tbni_level level, tbn_encoding encoding, const unsigned char *in, size_t count,
+                    void *normals, size_t stride);
+
+/* The kernels (lib/encode_body.h, one per ISA): each encodes or decodes the
+ * leading normals it can and returns how many; the caller runs the reference
+ * on what follows (a block with a vector the kernel leaves to it, or a tail
+ * shorter than a vector) and calls again. Decoded arrays of at least
+ * TBNI_ENCODE_STREAM_MIN packed normals whose destination is aligned to
+ * TBNI_ENCODE_STREAM_ALIGN bytes are written with non-temporal stores. */
+#define TBNI_ENCODE_STREAM_MIN ((size_t)1 << 21)
+#define TBNI_ENCODE_STREAM_ALIGN 64
+#define TBNI_ENCODE_KERNELS(isa) \
+    size_t tbni_encode_##isa(tbn_encoding encoding, const void *normals, size_t count, size_t stride, \
+                             unsigned char *out); \
+    size_t tbni_decode_##isa(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals, \
+                             size_t stride);
 #if defined(TBNI_SSE2)
-void tbni_encode_sse2(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
-                      unsigned char *out);
-void tbni_decode_sse2(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals,
-                      size_t stride);
+TBNI_ENCODE_KERNELS(sse2)
 #endif
 #if defined(TBNI_AVX2)
-/* Only to be called when tbni_have_avx2() is true. */
-void tbni_encode_avx2(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
-                      unsigned char *out);
-void tbni_decode_avx2(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals,
-                      size_t stride);
+TBNI_ENCODE_KERNELS(avx2)
 #endif
+#undef TBNI_ENCODE_KERNELS
 
 #endif

@@ -14,8 +14,9 @@
  * the filter needs as padded float rows: the horizontal wrap is resolved once
  * per row into the pads, the vertical wrap by which input row fills a slot, so
  * the kernels have no edge cases at all. This file holds the driver, the
- * validation and the scalar reference kernels; lib/height_simd.c holds the
- * SSE2 and AVX2 kernels, which compute the same expressions in the same order.
+ * validation and the scalar reference kernels; lib/height_body.h holds the
+ * SSE2, AVX2 and AVX-512F kernels, which compute the same expressions in the
+ * same order.
  */
 #include "height_internal.h"
 
@@ -50,8 +51,8 @@ static float sanitise_height(float h)
          : h > TBNI_HEIGHT_VALUE_LIMIT ? TBNI_HEIGHT_VALUE_LIMIT : h;
 }
 
-void tbni_height_load_scalar(tbn_format format, const unsigned char *src_row, size_t first, size_t count,
-                             float *out)
+size_t tbni_height_load_scalar(tbn_format format, const unsigned char *src_row, size_t first, size_t count,
+                               float *out)
 {
     size_t i;
     switch (format) {
@@ -74,6 +75,7 @@ void tbni_height_load_scalar(tbn_format format, const unsigned char *src_row, si
         }
         break;
     }
+    return count;
 }
 
 /* The filters in two stages, each input row's part computed once when the
@@ -159,8 +161,8 @@ static inline void store_u16(unsigned char *out, uint32_t value)
     memcpy(out, &v, sizeof v);
 }
 
-void tbni_height_encode_scalar(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
-                               unsigned char *out)
+size_t tbni_height_encode_scalar(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
+                                 unsigned char *out)
 {
     size_t i;
     (void)stream;
@@ -203,6 +205,7 @@ void tbni_height_encode_scalar(tbn_format format, const float *sx, const float *
             break;
         }
     }
+    return n;
 }
 
 const tbni_height_kernels tbni_height_scalar = {
@@ -220,7 +223,8 @@ static void load_working_row(const tbni_height_job *job, const tbni_height_kerne
     const unsigned char *row = job->src + (size_t)src_y * job->src_stride;
     int64_t lo = (int64_t)x0 - (int64_t)radius, hi = (int64_t)x0 + (int64_t)n + (int64_t)radius;
     int64_t a = lo < 0 ? 0 : lo, b = hi > (int64_t)job->width ? (int64_t)job->width : hi, c;
-    kernels->load(job->src_format, row, (size_t)a, (size_t)(b - a), buf + (a - lo));
+    size_t done = kernels->load(job->src_format, row, (size_t)a, (size_t)(b - a), buf + (a - lo));
+    tbni_height_load_scalar(job->src_format, row, (size_t)a + done, (size_t)(b - a) - done, buf + (a - lo) + done);
     for (c = lo; c < a; c++)
         tbni_height_load_scalar(job->src_format, row, tbni_wrap_index(c, job->width, job->wrap_u), 1,
                                 buf + (c - lo));
@@ -277,12 +281,26 @@ void tbni_height_run(const tbni_height_job *job, const tbni_height_kernels *kern
             float *oldest_d, *oldest_s;
             load_working_row(job, kernels, radius, tbni_wrap_index(bottom, job->height, job->wrap_v),
                              (uint32_t)x0, n, row);
-            if (!kernels->fused || !kernels->fused(job->filter, job->dst_format, row + radius, d, s, n, job->kx,
-                                                   job->ky, job->clamp, job->stream, out)) {
+            size_t done;
+            if (kernels->fused && kernels->fused(job->filter, job->dst_format, row + radius, d, s, n, job->kx,
+                                                 job->ky, job->clamp, job->stream, out, &done)) {
+                if (done < n) {
+                    const float *dt[SLOTS], *st[SLOTS];
+                    for (k = 0; k <= last; k++) {
+                        dt[k] = d[k] + done;
+                        st[k] = s[k] + done;
+                    }
+                    tbni_height_slopes_scalar(job->filter, dt, st, n - done, job->kx, job->ky, job->clamp, sx,
+                                              sy);
+                    tbni_height_encode_scalar(job->dst_format, sx, sy, n - done, 0, out + done * pixel_bytes);
+                }
+            } else {
                 kernels->rowprep(job->filter, row + radius, n, d[last], s[last]);
                 kernels->slopes(job->filter, (const float *const *)d, (const float *const *)s, n, job->kx,
                                 job->ky, job->clamp, sx, sy);
-                kernels->encode(job->dst_format, sx, sy, n, job->stream, out);
+                done = kernels->encode(job->dst_format, sx, sy, n, job->stream, out);
+                tbni_height_encode_scalar(job->dst_format, sx + done, sy + done, n - done, 0,
+                                          out + done * pixel_bytes);
             }
             /* Slide down one row: the oldest slot becomes the next bottom one. */
             oldest_d = d[0];
@@ -296,7 +314,7 @@ void tbni_height_run(const tbni_height_job *job, const tbni_height_kernels *kern
         }
     }
     if (job->stream)
-        tbni_height_store_fence();
+        tbni_store_fence();
 }
 
 #undef WINDOW_FLOATS
@@ -400,21 +418,20 @@ tbn_status tbni_height_prepare(const tbn_image *height, const tbn_height_options
     return TBN_OK;
 }
 
-static const tbni_height_kernels *best_kernels(void)
+const tbni_height_kernels *tbni_height_kernels_at(tbni_level level)
 {
-#if defined(TBNI_HEIGHT_AVX512)
-    if (tbni_height_have_avx512())
-        return &tbni_height_avx512;
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX512)
+    case TBNI_LEVEL_AVX512: return &tbni_height_avx512;
 #endif
 #if defined(TBNI_AVX2)
-    if (tbni_have_avx2())
-        return &tbni_height_avx2;
+    case TBNI_LEVEL_AVX2: return &tbni_height_avx2;
 #endif
 #if defined(TBNI_SSE2)
-    return &tbni_height_sse2;
-#else
-    return &tbni_height_scalar;
+    case TBNI_LEVEL_SSE2: return &tbni_height_sse2;
 #endif
+    default: return &tbni_height_scalar;
+    }
 }
 
 tbn_status tbn_height_to_normal_rows(const tbn_image *height, const tbn_height_options *options,
@@ -426,7 +443,7 @@ tbn_status tbn_height_to_normal_rows(const tbn_image *height, const tbn_height_o
         return status;
     if (row_begin > row_end || row_end > job.height)
         return TBN_E_RANGE;
-    tbni_height_run(&job, best_kernels(), row_begin, row_end);
+    tbni_height_run(&job, tbni_height_kernels_at(TBNI_LEVEL_BEST), row_begin, row_end);
     return TBN_OK;
 }
 
@@ -436,7 +453,7 @@ tbn_status tbn_height_to_normal(const tbn_image *height, const tbn_height_option
     tbn_status status = tbni_height_prepare(height, options, normal, &job);
     if (status != TBN_OK)
         return status;
-    tbni_height_run(&job, best_kernels(), 0, job.height);
+    tbni_height_run(&job, tbni_height_kernels_at(TBNI_LEVEL_BEST), 0, job.height);
     return TBN_OK;
 }
 

@@ -1,6 +1,6 @@
 /*
- * Internals of the height-to-normal conversion (lib/height.c,
- * lib/height_simd.c), shared with the tests so that they can run the scalar
+ * Internals of the height-to-normal conversion (lib/height.c and the
+ * kernels of lib/height_body.h), shared with the tests so that they can run the scalar
  * reference and each SIMD kernel set on the same input and compare.
  */
 #ifndef TBN_HEIGHT_INTERNAL_H
@@ -57,8 +57,9 @@ typedef struct tbni_height_job {
  * vectors past n: working rows have slack after them, and d, s, sx and sy
  * arrays hold a whole tile. */
 typedef struct tbni_height_kernels {
-    /* Converts count samples of src_row from column first on into floats. */
-    void (*load)(tbn_format format, const unsigned char *src_row, size_t first, size_t count, float *out);
+    /* Converts count samples of src_row from column first on into floats;
+     * returns how many (the vector kernels: whole vectors). */
+    size_t (*load)(tbn_format format, const unsigned char *src_row, size_t first, size_t count, float *out);
     /* Each row's part of the filter, once per input row: d the derivative
      * along the row, s the smoothing along it, of n texels of the working row
      * p (indexable from -radius to n + radius - 1). */
@@ -68,15 +69,16 @@ typedef struct tbni_height_kernels {
     void (*slopes)(tbn_filter filter, const float *const *d, const float *const *s, size_t n, float kx,
                    float ky, int clamp, float *sx, float *sy);
     /* Normalises (sx, sy, 1) and stores n texels of format at out; stream
-     * allows non-temporal stores. */
-    void (*encode)(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
+     * allows non-temporal stores. Returns how many it stored (whole vectors). */
+    size_t (*encode)(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
                    unsigned char *out);
     /* Optional (NULL in the scalar set): the three steps above for one strip
      * row in a single pass, rowprep writing the bottom slot d[2 radius],
-     * s[2 radius]. Returns 0, having done nothing, for formats it leaves to
-     * the separate steps. */
+     * s[2 radius] for all n texels, the slopes and codes of the first *done.
+     * Returns 0, having done nothing, for formats it leaves to the separate
+     * steps. */
     int (*fused)(tbn_filter filter, tbn_format format, const float *p, float *const *d, float *const *s,
-                 size_t n, float kx, float ky, int clamp, int stream, unsigned char *out);
+                 size_t n, float kx, float ky, int clamp, int stream, unsigned char *out, size_t *done);
 } tbni_height_kernels;
 
 extern const tbni_height_kernels tbni_height_scalar;
@@ -84,16 +86,15 @@ extern const tbni_height_kernels tbni_height_scalar;
 extern const tbni_height_kernels tbni_height_sse2;
 #endif
 #if defined(TBNI_AVX2)
-/* Only to be run where tbni_have_avx2() is true. */
 extern const tbni_height_kernels tbni_height_avx2;
-/* AVX-512F kernels, built with the AVX2 ones; only to be run where
- * tbni_height_have_avx512() is true. */
-#define TBNI_HEIGHT_AVX512 1
+#endif
+#if defined(TBNI_AVX512)
 extern const tbni_height_kernels tbni_height_avx512;
 #endif
 
-/* True when this build has the AVX-512F kernels and the CPU and OS run them. */
-bool tbni_height_have_avx512(void);
+/* The test seam: the kernels of the highest level at most `level` that this
+ * build and CPU have. */
+const tbni_height_kernels *tbni_height_kernels_at(tbni_level level);
 
 /* Everything tbn_height_to_normal checks, then the job it runs (rows aside). */
 tbn_status tbni_height_prepare(const tbn_image *height, const tbn_height_options *options,
@@ -107,15 +108,13 @@ void tbni_height_run(const tbni_height_job *job, const tbni_height_kernels *kern
                      uint32_t row_end);
 
 /* The scalar stages, which the vector kernels use for their tails. */
-void tbni_height_load_scalar(tbn_format format, const unsigned char *src_row, size_t first, size_t count,
-                             float *out);
+size_t tbni_height_load_scalar(tbn_format format, const unsigned char *src_row, size_t first, size_t count,
+                               float *out);
 void tbni_height_rowprep_scalar(tbn_filter filter, const float *p, size_t n, float *d, float *s);
 void tbni_height_slopes_scalar(tbn_filter filter, const float *const *d, const float *const *s, size_t n,
                                float kx, float ky, int clamp, float *sx, float *sy);
-void tbni_height_encode_scalar(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
-                               unsigned char *out);
-/* Orders the non-temporal stores of the vector encoders before returning. */
-void tbni_height_store_fence(void);
+size_t tbni_height_encode_scalar(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
+                                 unsigned char *out);
 
 /* A clamped slope, as every path computes it. */
 static inline float tbni_height_clamp_slope(float s)

@@ -37,7 +37,9 @@
 #pragma GCC optimize("fp-contract=off")
 #endif
 
+#if defined(HAVE_CONFIG_H)
 #include <config.h>
+#endif
 
 #include <limits.h>
 #include <math.h>
@@ -48,20 +50,11 @@
 
 #include "tbn.h"
 
-#if defined(TBN_USE_SIMD) && (defined(__x86_64__) || defined(_M_X64))
-#define TBNI_SSE2 1
-#if defined(__GNUC__) || defined(__clang__)
-/* AVX2 kernels are compiled with a target attribute and chosen per call. */
-#define TBNI_AVX2 1
-#endif
-#endif
-#if defined(TBN_USE_SIMD) && defined(__aarch64__)
-#define TBNI_NEON 1
-#endif
+#include "simd.h"
 
 /* ---- CPU features (lib/cpu.c) ---- */
 
-/* True when this build has AVX2 kernels and the CPU runs AVX2 and FMA. */
+/* tbni_level_have(TBNI_LEVEL_AVX2) == TBNI_LEVEL_AVX2. */
 bool tbni_have_avx2(void);
 /* The SIMD path this build takes on this CPU, for reports: "scalar", "sse2", ... */
 const char *tbni_simd_name(void);

@@ -734,10 +734,24 @@ static void fill_inputs(uint64_t *rng, float *v, size_t count)
     }
 }
 
-typedef void (*encode_kernel)(tbn_encoding, const void *, size_t, size_t, unsigned char *);
-typedef void (*decode_kernel)(tbn_encoding, const unsigned char *, size_t, void *, size_t);
+/* level < 0: the public entry points. */
+static void enc(int level, tbn_encoding e, const void *n, size_t count, size_t stride, unsigned char *out)
+{
+    if (level < 0)
+        ck_assert_int_eq(tbn_encode_normals(e, (const float *)n, count, stride, out), TBN_OK);
+    else
+        tbni_encode_at((tbni_level)level, e, n, count, stride, out);
+}
 
-static void compare_kernels(encode_kernel enc, decode_kernel dec, const char *name)
+static void dec(int level, tbn_encoding e, const unsigned char *in, size_t count, void *n, size_t stride)
+{
+    if (level < 0)
+        ck_assert_int_eq(tbn_decode_normals(e, in, count, (float *)n, stride), TBN_OK);
+    else
+        tbni_decode_at((tbni_level)level, e, in, count, n, stride);
+}
+
+static void compare_kernels(int level, const char *name)
 {
     enum { COUNT = 4099 };
     static const size_t strides[] = { 12, 16, 13, 24 };
@@ -759,7 +773,7 @@ static void compare_kernels(encode_kernel enc, decode_kernel dec, const char *na
             for (count = COUNT; count + 40 > COUNT; count--) {
                 const unsigned char *src = stride == 12 ? packed_in : strided + 1;
                 tbni_encode_scalar(e, src, count, stride, ref);
-                enc(e, src, count, stride, got);
+                enc(level, e, src, count, stride, got);
                 ck_assert_msg(memcmp(ref, got, count * size) == 0, "%s encode, encoding %d, stride %zu, count %zu",
                               name, (int)e, stride, count);
             }
@@ -770,7 +784,7 @@ static void compare_kernels(encode_kernel enc, decode_kernel dec, const char *na
                 memset(fref, 0x33, COUNT * stride + 1);
                 memset(fgot, 0x33, COUNT * stride + 1);
                 tbni_decode_scalar(e, ref, count, fref + 1, stride);
-                dec(e, ref, count, fgot + 1, stride);
+                dec(level, e, ref, count, fgot + 1, stride);
                 ck_assert_msg(memcmp(fref, fgot, COUNT * stride + 1) == 0,
                               "%s decode, encoding %d, stride %zu, count %zu", name, (int)e, stride, count);
             }
@@ -779,35 +793,16 @@ static void compare_kernels(encode_kernel enc, decode_kernel dec, const char *na
     }
 }
 
-static void public_encode(tbn_encoding e, const void *n, size_t count, size_t stride, unsigned char *out)
-{
-    ck_assert_int_eq(tbn_encode_normals(e, (const float *)n, count, stride, out), TBN_OK);
-}
-
-static void public_decode(tbn_encoding e, const unsigned char *in, size_t count, void *n, size_t stride)
-{
-    ck_assert_int_eq(tbn_decode_normals(e, in, count, (float *)n, stride), TBN_OK);
-}
-
 START_TEST(simd_matches_scalar_bit_for_bit)
 {
-    int ran = 0;
+    int level;
+    /* Each level this build and CPU have, then the public entry points. */
+    for (level = TBNI_LEVEL_SSE2; level <= TBNI_LEVEL_BEST; level++)
+        if ((int)tbni_level_have((tbni_level)level) == level)
+            compare_kernels(level, tbni_level_name((tbni_level)level));
+    compare_kernels(-1, "public");
 #if defined(TBNI_SSE2)
-    compare_kernels(tbni_encode_sse2, tbni_decode_sse2, "sse2");
-    ran++;
-#endif
-#if defined(TBNI_AVX2)
-    if (tbni_have_avx2()) {
-        compare_kernels(tbni_encode_avx2, tbni_decode_avx2, "avx2");
-        ran++;
-    }
-#endif
-    /* The public entry points take whichever path this CPU has. */
-    compare_kernels(public_encode, public_decode, "public");
-#if defined(TBN_USE_SIMD) && defined(__x86_64__)
-    ck_assert(ran >= 1);
-#else
-    (void)ran;
+    ck_assert(tbni_level_have(TBNI_LEVEL_BEST) >= TBNI_LEVEL_SSE2);
 #endif
 }
 END_TEST

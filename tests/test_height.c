@@ -663,21 +663,16 @@ START_TEST(simd_matches_scalar)
     static const uint32_t widths[] = { 1, 2, 3, 5, 8, 13, 31, 64, 513, 1030 };
     static const tbn_format inputs[] = { TBN_FORMAT_R8, TBN_FORMAT_R16, TBN_FORMAT_R32F };
     static const float strengths[] = { 1.0f, 37.0f, -0.3f, 1e30f };
-    const tbni_height_kernels *sets[3];
+    const tbni_height_kernels *sets[TBNI_LEVEL_BEST];
     int nsets = 0, s, fi, ii, oi;
     uint32_t w = widths[_i];
     uint64_t rng = 4242 + (uint64_t)_i;
-#if defined(TBNI_SSE2)
-    sets[nsets++] = &tbni_height_sse2;
-#endif
-#if defined(TBNI_AVX2)
-    if (tbni_have_avx2())
-        sets[nsets++] = &tbni_height_avx2;
-#endif
-#if defined(TBNI_HEIGHT_AVX512)
-    if (tbni_height_have_avx512())
-        sets[nsets++] = &tbni_height_avx512;
-#endif
+    {
+        int level;
+        for (level = TBNI_LEVEL_SSE2; level <= TBNI_LEVEL_BEST; level++)
+            if ((int)tbni_level_have((tbni_level)level) == level)
+                sets[nsets++] = tbni_height_kernels_at((tbni_level)level);
+    }
     for (ii = 0; ii < 3; ii++)
         for (fi = 0; fi < FILTER_COUNT; fi++) {
             uint32_t hh = 1 + (uint32_t)(test_rand_next(&rng) % 6), x, y;
@@ -754,21 +749,16 @@ START_TEST(encoders_match_scalar_at_rounding_boundaries)
     enum { COUNT = 20000 };
     static float sx[COUNT], sy[COUNT];
     static unsigned char want[COUNT * 12], got[COUNT * 12];
-    const tbni_height_kernels *sets[3];
+    const tbni_height_kernels *sets[TBNI_LEVEL_BEST];
     int nsets = 0, s, oi;
     uint64_t rng = 777;
     size_t i;
-#if defined(TBNI_SSE2)
-    sets[nsets++] = &tbni_height_sse2;
-#endif
-#if defined(TBNI_AVX2)
-    if (tbni_have_avx2())
-        sets[nsets++] = &tbni_height_avx2;
-#endif
-#if defined(TBNI_HEIGHT_AVX512)
-    if (tbni_height_have_avx512())
-        sets[nsets++] = &tbni_height_avx512;
-#endif
+    {
+        int level;
+        for (level = TBNI_LEVEL_SSE2; level <= TBNI_LEVEL_BEST; level++)
+            if ((int)tbni_level_have((tbni_level)level) == level)
+                sets[nsets++] = tbni_height_kernels_at((tbni_level)level);
+    }
     for (i = 0; i < COUNT; i++) {
         uint64_t kind = test_rand_next(&rng) % 4;
         double r = test_rand_unit(&rng);
@@ -795,8 +785,9 @@ START_TEST(encoders_match_scalar_at_rounding_boundaries)
         tbni_height_encode_scalar(of, sx, sy, COUNT, 0, want);
         for (s = 0; s < nsets; s++) {
             memset(got, 0, sizeof got);
-            sets[s]->encode(of, sx, sy, COUNT, s % 2, got);
-            tbni_height_store_fence();
+            size_t done = sets[s]->encode(of, sx, sy, COUNT, s % 2, got);
+            tbni_store_fence();
+            tbni_height_encode_scalar(of, sx + done, sy + done, COUNT - done, 0, got + done * format_bytes(of));
             ck_assert_msg(memcmp(want, got, COUNT * format_bytes(of)) == 0, "kernel set %d, format %d", s, (int)of);
         }
     }

@@ -1,11 +1,10 @@
 /*
- * The SIMD kernels of the normal encodings, written once over a vector
- * abstraction and compiled twice: encode_sse2.c (4 lanes) and encode_avx2.c
- * (8 lanes) define the types vf / vi, the lane count W, the operations F_* /
- * I_*, the layout helpers (load3_packed, store3_packed, load_words,
- * store_words, rg16_z) and KNAME, then include this file. It is not compiled
- * on its own. Integer steps may use different instructions on the two ISAs
- * (they are exact); float steps are the same IEEE operations in the same order.
+ * The SIMD kernels of the normal encodings, written once over the kernel
+ * vocabulary (lib/simd_sse2.h and its siblings) and included by
+ * encode_sse2.c and encode_avx2.c, which add the code-word layout helpers
+ * (load_words, store_words) and RG16's z (rg16_z). Integer steps may use
+ * different instructions on the two ISAs (they are exact); float steps are
+ * the same IEEE operations in the same order.
  *
  * Each step repeats the scalar reference in encode.c operation for operation
  * (same products, same sums in the same order, the same correctly rounded
@@ -297,28 +296,9 @@ KFN_LOOP void k_decode_block(tbn_encoding encoding, vi w0, vi w1, vf d[3])
     (void)k_normalise(d, 0);
 }
 
-KFN void k_load_block(const unsigned char *src, size_t stride, vf *x, vf *y, vf *z)
-{
-    if (stride == 12) {
-        load3_packed(src, x, y, z);
-    } else {
-        float t[3][W];
-        int j;
-        for (j = 0; j < W; j++) {
-            float v[3];
-            memcpy(v, src + (size_t)j * stride, sizeof v);
-            t[0][j] = v[0];
-            t[1][j] = v[1];
-            t[2][j] = v[2];
-        }
-        *x = F_LOADU(t[0]);
-        *y = F_LOADU(t[1]);
-        *z = F_LOADU(t[2]);
-    }
-}
-
 /* The precise encodings, two blocks at a time (see k_oct_precise). Returns
- * the number of normals done; the caller finishes the rest. */
+ * the number of normals done: all pairs, or up to a pair with a vector that
+ * needs the reference. */
 KFN_LOOP size_t k_encode_precise_pairs(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
                                        unsigned char *out)
 {
@@ -330,14 +310,12 @@ KFN_LOOP size_t k_encode_precise_pairs(tbn_encoding encoding, const void *normal
         vf x, y, z, p[2][3], e[2][2];
         vi c[2][2];
         int ok;
-        k_load_block(src, stride, &x, &y, &z);
+        v_load3_strided(src, stride, &x, &y, &z);
         ok = k_oct_project(x, y, z, p[0], e[0]);
-        k_load_block(src + W * stride, stride, &x, &y, &z);
+        v_load3_strided(src + W * stride, stride, &x, &y, &z);
         ok &= k_oct_project(x, y, z, p[1], e[1]);
-        if (!ok) {
-            tbni_encode_scalar(encoding, src, 2 * W, stride, out + i * size);
-            continue;
-        }
+        if (!ok)
+            break;
         k_oct_precise(2, p, e, m, c);
         store_words(size, out + i * size, k_oct_pack(m, c[0]), I_SET1(0));
         store_words(size, out + (i + W) * size, k_oct_pack(m, c[1]), I_SET1(0));
@@ -345,57 +323,47 @@ KFN_LOOP size_t k_encode_precise_pairs(tbn_encoding encoding, const void *normal
     return i;
 }
 
-KFN_LOOP void k_encode_loop(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
-                            unsigned char *out)
+KFN_LOOP size_t k_encode_loop(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
+                              unsigned char *out)
 {
     const size_t size = tbn_encoding_size(encoding);
     size_t i = 0;
-    if (tbni_enc_precise(encoding))
+    if (tbni_enc_precise(encoding)) {
         i = k_encode_precise_pairs(encoding, normals, count, stride, out);
+        if (i + 2 * W <= count)
+            return i;
+    }
     for (; i + W <= count; i += W) {
         const unsigned char *src = (const unsigned char *)normals + i * stride;
         vf x, y, z;
         vi w0, w1;
-        k_load_block(src, stride, &x, &y, &z);
-        if (k_encode_block(encoding, x, y, z, &w0, &w1))
-            store_words(size, out + i * size, w0, w1);
-        else
-            tbni_encode_scalar(encoding, src, W, stride, out + i * size);
+        v_load3_strided(src, stride, &x, &y, &z);
+        if (!k_encode_block(encoding, x, y, z, &w0, &w1))
+            break;
+        store_words(size, out + i * size, w0, w1);
     }
-    if (i < count)
-        tbni_encode_scalar(encoding, (const unsigned char *)normals + i * stride, count - i, stride,
-                           out + i * size);
+    return i;
 }
 
-/* Decoded arrays this large (in normals) are written with non-temporal
- * stores: they are far larger than the caches, and streaming them out saves
- * the read-for-ownership of every destination line (12 of the 14 to 16 bytes
- * a normal moves). Below it, the output is left in the cache for its user. */
-#define K_STREAM_MIN ((size_t)1 << 21)
-
-KFN_LOOP void k_decode_loop(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals,
-                            size_t stride)
+/* Large packed outputs are written with non-temporal stores: they are far
+ * larger than the caches, and streaming them out saves the read-for-ownership
+ * of every destination line (12 of the 14 to 16 bytes a normal moves). Below
+ * the threshold the output is left in the cache for its user. */
+KFN_LOOP size_t k_decode_loop(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals,
+                              size_t stride)
 {
     const size_t size = tbn_encoding_size(encoding);
-    size_t i = 0;
-    int streaming = 0;
-    if (stride == 12 && count >= K_STREAM_MIN && ((uintptr_t)normals & 3u) == 0) {
-        /* Peel (at most W - 1) normals through the reference until the stores align. */
-        while (((uintptr_t)normals + i * 12) & (W * 4 - 1))
-            i++;
-        tbni_decode_scalar(encoding, in, i, normals, stride);
-        streaming = 1;
-    }
-    for (; i + W <= count; i += W) {
+    const int streaming = stride == 12 && count >= TBNI_ENCODE_STREAM_MIN &&
+                          (uintptr_t)normals % TBNI_ENCODE_STREAM_ALIGN == 0;
+    size_t i;
+    for (i = 0; i + W <= count; i += W) {
         unsigned char *dst = (unsigned char *)normals + i * stride;
         vi w0, w1;
         vf d[3];
         load_words(size, in + i * size, &w0, &w1);
         k_decode_block(encoding, w0, w1, d);
-        if (streaming) {
-            store3_packed(dst, d[0], d[1], d[2], 1);
-        } else if (stride == 12) {
-            store3_packed(dst, d[0], d[1], d[2], 0);
+        if (stride == 12) {
+            v_store3(dst, d[0], d[1], d[2], streaming);
         } else {
             float t[3][W];
             int j;
@@ -409,32 +377,31 @@ KFN_LOOP void k_decode_loop(tbn_encoding encoding, const unsigned char *in, size
         }
     }
     if (streaming)
-        _mm_sfence(); /* order the streamed stores before anything the caller does next */
-    if (i < count)
-        tbni_decode_scalar(encoding, in + i * size, count - i, (unsigned char *)normals + i * stride, stride);
+        tbni_store_fence(); /* the streamed stores before anything the caller does next */
+    return i;
 }
 
-KFN_EXPORT void KNAME(encode)(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
-                              unsigned char *out)
+KFN_EXPORT size_t KNAME(tbni_encode)(tbn_encoding encoding, const void *normals, size_t count, size_t stride,
+                                     unsigned char *out)
 {
     /* One loop per encoding, so each is compiled with its constants folded in. */
     switch (encoding) {
-#define K_CASE(e) case e: k_encode_loop(e, normals, count, stride, out); break;
+#define K_CASE(e) case e: return k_encode_loop(e, normals, count, stride, out);
     TBNI_EACH_ENCODING(K_CASE)
 #undef K_CASE
     default:
-        break;
+        return 0;
     }
 }
 
-KFN_EXPORT void KNAME(decode)(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals,
-                              size_t stride)
+KFN_EXPORT size_t KNAME(tbni_decode)(tbn_encoding encoding, const unsigned char *in, size_t count, void *normals,
+                                     size_t stride)
 {
     switch (encoding) {
-#define K_CASE(e) case e: k_decode_loop(e, in, count, normals, stride); break;
+#define K_CASE(e) case e: return k_decode_loop(e, in, count, normals, stride);
     TBNI_EACH_ENCODING(K_CASE)
 #undef K_CASE
     default:
-        break;
+        return 0;
     }
 }

@@ -1,0 +1,360 @@
+/*
+ * The vector kernels of the height-to-normal conversion, written once over the
+ * kernel vocabulary (lib/simd_sse2.h and its siblings) and included by
+ * height_sse2.c, height_avx2.c and height_avx512.c. Each expression mirrors
+ * lib/height.c's scalar stage of the same name, operation for operation. The
+ * stages that convert a count of texels return how many they did (whole
+ * vectors); tbni_height_run gives the rest to the scalar stages.
+ */
+
+KATTR static size_t KNAME(load)(tbn_format format, const unsigned char *src_row, size_t first, size_t count,
+                                 float *out)
+{
+    size_t i = 0;
+    switch (format) {
+    case TBN_FORMAT_R8:
+        for (; i + W <= count; i += W)
+            F_STOREU(out + i, v_load_u8(src_row + first + i));
+        break;
+    case TBN_FORMAT_R16:
+        for (; i + W <= count; i += W)
+            F_STOREU(out + i, v_load_u16(src_row + 2 * (first + i)));
+        break;
+    default: {
+        vf lo = F_SET1(-TBNI_HEIGHT_VALUE_LIMIT), hi = F_SET1(TBNI_HEIGHT_VALUE_LIMIT);
+        for (; i + W <= count; i += W) {
+            vf h;
+            memcpy(&h, src_row + 4 * (first + i), sizeof h);
+            h = v_finite_or_zero(h);
+            F_STOREU(out + i, F_MIN(F_MAX(h, lo), hi));
+        }
+        break;
+    }
+    }
+    return i;
+}
+
+#define AT(row, i, offset) F_LOADU((row) + (i) + (offset))
+
+/* Multiplies by a small whole constant the way the scalar code does: a
+ * product by 1 is the value itself and by 2 equals the sum with itself. */
+KATTR static inline vf KNAME(times)(vf v, int k)
+{
+    if (k == 1)
+        return v;
+    if (k == 2)
+        return F_ADD(v, v);
+    return F_MUL(F_SET1((float)k), v);
+}
+
+KATTR static inline vf KNAME(clamp_slope)(vf s)
+{
+    return F_MIN(F_MAX(s, F_SET1(-TBNI_HEIGHT_SLOPE_LIMIT)), F_SET1(TBNI_HEIGHT_SLOPE_LIMIT));
+}
+
+/* Each filter is a derivative and a smoothing kernel of five taps (m2, m1, c,
+ * p1, p2, the outer two used by the 5x5 filter only): applied along a row
+ * they give the row's d and s; applied down the window to the rows' d and s
+ * they give the x and y sums. The same expressions as height.c's scalar
+ * stages, in the same order. Always inlined with a constant filter. */
+KATTR static TBNI_ALWAYS_INLINE vf KNAME(derivative)(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
+{
+    switch (filter) {
+    case TBN_FILTER_FORWARD:
+        return F_SUB(p1, c);
+    case TBN_FILTER_SOBEL5:
+        return F_ADD(KNAME(times)(F_SUB(p1, m1), 2), F_SUB(p2, m2));
+    default:
+        return F_SUB(p1, m1);
+    }
+}
+
+KATTR static TBNI_ALWAYS_INLINE vf KNAME(smoothing)(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
+{
+    switch (filter) {
+    case TBN_FILTER_SOBEL:
+        return F_ADD(F_ADD(m1, p1), KNAME(times)(c, 2));
+    case TBN_FILTER_SCHARR:
+        return F_ADD(KNAME(times)(F_ADD(m1, p1), 3), KNAME(times)(c, 10));
+    case TBN_FILTER_PREWITT:
+        return F_ADD(F_ADD(m1, p1), c);
+    case TBN_FILTER_SOBEL5:
+        return F_ADD(F_ADD(F_ADD(m2, p2), F_MUL(F_SET1(4.0f), F_ADD(m1, p1))), F_MUL(F_SET1(6.0f), c));
+    default:
+        return c;
+    }
+}
+
+/* One input row's d and s at vector i (p indexable from -radius). */
+KATTR static TBNI_ALWAYS_INLINE void KNAME(rowprep_at)(tbn_filter filter, const float *p, ptrdiff_t i, vf *d,
+                                                          vf *s)
+{
+    int wide = filter == TBN_FILTER_SOBEL5;
+    vf m2 = wide ? AT(p, i, -2) : F_ZERO(), p2 = wide ? AT(p, i, 2) : F_ZERO();
+    vf m1 = AT(p, i, -1), c = AT(p, i, 0), p1 = AT(p, i, 1);
+    *d = KNAME(derivative)(filter, m2, m1, c, p1, p2);
+    *s = KNAME(smoothing)(filter, m2, m1, c, p1, p2);
+}
+
+/* The window's x and y sums at vector i: the rows' d smoothed down, their s
+ * differenced down. */
+KATTR static TBNI_ALWAYS_INLINE void KNAME(window_at)(tbn_filter filter, const float *const *d,
+                                                         const float *const *s, ptrdiff_t i, vf *gx, vf *gy)
+{
+    int wide = filter == TBN_FILTER_SOBEL5, c = wide ? 2 : 1;
+    vf zero = F_ZERO();
+    *gx = KNAME(smoothing)(filter, wide ? AT(d[0], i, 0) : zero, AT(d[c - 1], i, 0), AT(d[c], i, 0),
+                        AT(d[c + 1], i, 0), wide ? AT(d[4], i, 0) : zero);
+    *gy = KNAME(derivative)(filter, wide ? AT(s[0], i, 0) : zero, AT(s[c - 1], i, 0), AT(s[c], i, 0),
+                         AT(s[c + 1], i, 0), wide ? AT(s[4], i, 0) : zero);
+}
+
+/* Calls body(F) with F each filter as a constant, so that the inlined
+ * per-vector helpers lose their switch. */
+#define FOR_FILTER(body) \
+    switch (filter) { \
+    case TBN_FILTER_CENTRAL: body(TBN_FILTER_CENTRAL); break; \
+    case TBN_FILTER_FORWARD: body(TBN_FILTER_FORWARD); break; \
+    case TBN_FILTER_SOBEL:   body(TBN_FILTER_SOBEL); break; \
+    case TBN_FILTER_SCHARR:  body(TBN_FILTER_SCHARR); break; \
+    case TBN_FILTER_PREWITT: body(TBN_FILTER_PREWITT); break; \
+    case TBN_FILTER_SOBEL5: \
+    default:                 body(TBN_FILTER_SOBEL5); break; \
+    }
+
+/* The stage loops run over whole vectors past n: working rows have slack,
+ * the d, s, sx, sy arrays room for a whole tile, and nothing past n is encoded. */
+#define ROWPREP_LOOP(F) \
+    for (i = 0; i < (ptrdiff_t)n; i += W) { \
+        vf dv, sv; \
+        KNAME(rowprep_at)((F), p, i, &dv, &sv); \
+        F_STOREU(d + i, dv); \
+        F_STOREU(s + i, sv); \
+    }
+
+KATTR static void KNAME(rowprep)(tbn_filter filter, const float *p, size_t n, float *d, float *s)
+{
+    ptrdiff_t i;
+    FOR_FILTER(ROWPREP_LOOP)
+}
+
+#undef ROWPREP_LOOP
+
+/* The slopes from the raw sums: scaled, and clamped where that can act. */
+KATTR static inline void KNAME(scale_slopes)(vf gx, vf gy, vf kx, vf ky, int clamp, vf *sx, vf *sy)
+{
+    *sx = F_MUL(gx, kx);
+    *sy = F_MUL(gy, ky);
+    if (clamp) {
+        *sx = KNAME(clamp_slope)(*sx);
+        *sy = KNAME(clamp_slope)(*sy);
+    }
+}
+
+#define SLOPE_LOOP(F) \
+    for (i = 0; i < (ptrdiff_t)n; i += W) { \
+        vf gx, gy, a, b; \
+        KNAME(window_at)((F), d, s, i, &gx, &gy); \
+        KNAME(scale_slopes)(gx, gy, vkx, vky, clamp, &a, &b); \
+        F_STOREU(sx + i, a); \
+        F_STOREU(sy + i, b); \
+    }
+
+KATTR static void KNAME(slopes)(tbn_filter filter, const float *const *d, const float *const *s, size_t n,
+                                   float kx, float ky, int clamp, float *sx, float *sy)
+{
+    vf vkx = F_SET1(kx), vky = F_SET1(ky);
+    ptrdiff_t i;
+    FOR_FILTER(SLOPE_LOOP)
+}
+
+#undef SLOPE_LOOP
+#undef AT
+
+/* normalize(sx, sy, 1), as normalise_slopes in height.c. */
+KATTR static inline void KNAME(normalise)(const float *sx, const float *sy, vf *x, vf *y, vf *z)
+{
+    vf a = F_LOADU(sx), b = F_LOADU(sy), one = F_SET1(1.0f);
+    vf inv = F_DIV(one, F_SQRT(F_ADD(F_ADD(F_MUL(a, a), F_MUL(b, b)), one)));
+    *x = F_MUL(a, inv);
+    *y = F_MUL(b, inv);
+    *z = inv;
+}
+
+/* Half the normal: 0.5 * x, 0.5 * y, 0.5 * z, which the encoders start from.
+ * sx * (0.5 inv) is exactly 0.5 * (sx * inv): halving commutes with rounding
+ * (and where it underflows, adding 0.5 next absorbs the difference). */
+KATTR static inline void KNAME(half_normalise_v)(vf a, vf b, vf *x, vf *y, vf *z)
+{
+    vf one = F_SET1(1.0f);
+    vf half_inv = F_MUL(F_SET1(0.5f), F_DIV(one, F_SQRT(F_ADD(F_ADD(F_MUL(a, a), F_MUL(b, b)), one))));
+    *x = F_MUL(a, half_inv);
+    *y = F_MUL(b, half_inv);
+    *z = half_inv;
+}
+
+KATTR static inline void KNAME(half_normalise)(const float *sx, const float *sy, vf *x, vf *y, vf *z)
+{
+    KNAME(half_normalise_v)(F_LOADU(sx), F_LOADU(sy), x, y, z);
+}
+
+/* tbni_unorm_from_signed for |v| <= 1 (plus rounding), given 0.5 v: the same
+ * products, then truncation after adding the float just below a half. */
+KATTR static inline vi KNAME(quantise)(vf half_v, vf max)
+{
+    vf scaled = F_MUL(F_ADD(half_v, F_SET1(0.5f)), max);
+    return F_CVTT(F_ADD(scaled, F_SET1(TBNI_HEIGHT_HALF_BELOW)));
+}
+
+/* Whole-vector stores of the encoders, non-temporal when allowed and aligned. */
+#define STORE_OUT(p, v) do { \
+        if (nt) \
+            I_STREAM((p), (v)); \
+        else \
+            I_STOREU((p), (v)); \
+    } while (0)
+
+KATTR static size_t KNAME(encode)(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
+                                   unsigned char *out)
+{
+    size_t i = 0, bytes = tbni_format_bytes(format);
+    int nt = stream && ((uintptr_t)out % sizeof(vi)) == 0;
+    vf max8 = F_SET1(255.0f), max16 = F_SET1(65535.0f);
+    vf x, y, z;
+    switch (format) {
+    case TBN_FORMAT_RGBA8: {
+        vi alpha = I_SET1(-16777216); /* 0xFF000000 */
+        for (; i + W <= n; i += W) {
+            vi r, g, b;
+            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
+            r = KNAME(quantise)(x, max8);
+            g = KNAME(quantise)(y, max8);
+            b = KNAME(quantise)(z, max8);
+            STORE_OUT(out + 4 * i, I_OR(I_OR(r, I_SLLI(g, 8)), I_OR(I_SLLI(b, 16), alpha)));
+        }
+        break;
+    }
+    case TBN_FORMAT_RG8:
+        for (; i + W <= n; i += W) {
+            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
+            v_store_low16(out + 2 * i, I_OR(KNAME(quantise)(x, max8), I_SLLI(KNAME(quantise)(y, max8), 8)));
+        }
+        break;
+    case TBN_FORMAT_RG16:
+        for (; i + W <= n; i += W) {
+            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
+            STORE_OUT(out + 4 * i, I_OR(KNAME(quantise)(x, max16), I_SLLI(KNAME(quantise)(y, max16), 16)));
+        }
+        break;
+    case TBN_FORMAT_RGBA16: {
+        vi alpha = I_SET1(-65536); /* 0xFFFF0000 */
+        for (; i + W <= n; i += W) {
+            vi rg, ba;
+            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
+            rg = I_OR(KNAME(quantise)(x, max16), I_SLLI(KNAME(quantise)(y, max16), 16));
+            ba = I_OR(KNAME(quantise)(z, max16), alpha);
+            v_store_interleaved32(out + 8 * i, rg, ba);
+        }
+        break;
+    }
+    case TBN_FORMAT_RGB8:
+    case TBN_FORMAT_RGB16:
+        for (; i + W <= n; i += W) {
+            int32_t c[3][W];
+            vf max = format == TBN_FORMAT_RGB8 ? max8 : max16;
+            size_t k;
+            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
+            I_STOREU(c[0], KNAME(quantise)(x, max));
+            I_STOREU(c[1], KNAME(quantise)(y, max));
+            I_STOREU(c[2], KNAME(quantise)(z, max));
+            for (k = 0; k < W; k++) {
+                unsigned char *p = out + bytes * (i + k);
+                if (format == TBN_FORMAT_RGB8) {
+                    p[0] = (unsigned char)c[0][k];
+                    p[1] = (unsigned char)c[1][k];
+                    p[2] = (unsigned char)c[2][k];
+                } else {
+                    uint16_t v[3];
+                    v[0] = (uint16_t)c[0][k];
+                    v[1] = (uint16_t)c[1][k];
+                    v[2] = (uint16_t)c[2][k];
+                    memcpy(p, v, sizeof v);
+                }
+            }
+        }
+        break;
+    case TBN_FORMAT_RGB32F:
+        for (; i + W <= n; i += W) {
+            KNAME(normalise)(sx + i, sy + i, &x, &y, &z);
+            v_store3(out + 12 * i, x, y, z, 0);
+        }
+        break;
+    default:
+        break;
+    }
+    return i;
+}
+
+#undef STORE_OUT
+
+/* A whole strip row in one pass for the hottest outputs, RGBA8 and RG8: the
+ * new bottom row's d and s (stored into its slot), the slopes from the window,
+ * the normal and its codes, vector by vector, so that the filter's arithmetic
+ * runs while the divider works on the normalisation. Exactly the stages'
+ * expressions; the tail goes through the stages. */
+KATTR static TBNI_ALWAYS_INLINE size_t KNAME(fused_loop)(tbn_filter filter, tbn_format format, const float *p,
+                                                             float *const *d, float *const *s, unsigned last,
+                                                             size_t n, float kx, float ky, int clamp, int nt,
+                                                             unsigned char *out)
+{
+    vf vkx = F_SET1(kx), vky = F_SET1(ky), max8 = F_SET1(255.0f);
+    vi alpha = I_SET1(-16777216); /* 0xFF000000 */
+    size_t i;
+    for (i = 0; i + W <= n; i += W) {
+        vf dv, sv, gx, gy, a, b, x, y, z;
+        KNAME(rowprep_at)(filter, p, (ptrdiff_t)i, &dv, &sv);
+        F_STOREU(d[last] + i, dv);
+        F_STOREU(s[last] + i, sv);
+        KNAME(window_at)(filter, (const float *const *)d, (const float *const *)s, (ptrdiff_t)i, &gx, &gy);
+        KNAME(scale_slopes)(gx, gy, vkx, vky, clamp, &a, &b);
+        KNAME(half_normalise_v)(a, b, &x, &y, &z);
+        if (format == TBN_FORMAT_RGBA8) {
+            vi r = KNAME(quantise)(x, max8), g = KNAME(quantise)(y, max8), bl = KNAME(quantise)(z, max8);
+            vi px = I_OR(I_OR(r, I_SLLI(g, 8)), I_OR(I_SLLI(bl, 16), alpha));
+            if (nt)
+                I_STREAM(out + 4 * i, px);
+            else
+                I_STOREU(out + 4 * i, px);
+        } else {
+            v_store_low16(out + 2 * i, I_OR(KNAME(quantise)(x, max8), I_SLLI(KNAME(quantise)(y, max8), 8)));
+        }
+    }
+    return i;
+}
+
+KATTR static int KNAME(fused)(tbn_filter filter, tbn_format format, const float *p, float *const *d,
+                              float *const *s, size_t n, float kx, float ky, int clamp, int stream,
+                              unsigned char *out, size_t *done)
+{
+    unsigned last = 2 * tbni_height_radius(filter);
+    int nt = stream && ((uintptr_t)out % sizeof(vi)) == 0;
+    size_t i = 0;
+    /* The 5x5 window's nine loads and sums per vector run faster as separate
+     * passes (measured), so it keeps them. */
+    if ((format != TBN_FORMAT_RGBA8 && format != TBN_FORMAT_RG8) || filter == TBN_FILTER_SOBEL5)
+        return 0;
+#define FUSED_CALL(F) \
+    i = format == TBN_FORMAT_RGBA8 \
+        ? KNAME(fused_loop)((F), TBN_FORMAT_RGBA8, p, d, s, last, n, kx, ky, clamp, nt, out) \
+        : KNAME(fused_loop)((F), TBN_FORMAT_RG8, p, d, s, last, n, kx, ky, clamp, nt, out)
+    FOR_FILTER(FUSED_CALL)
+#undef FUSED_CALL
+    if (i < n)
+        KNAME(rowprep)(filter, p + i, n - i, d[last] + i, s[last] + i);
+    *done = i;
+    return 1;
+}
+
+#undef FOR_FILTER
+
+const tbni_height_kernels KNAME(tbni_height) = { KNAME(load), KNAME(rowprep), KNAME(slopes), KNAME(encode), KNAME(fused) };

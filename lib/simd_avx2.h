@@ -1,0 +1,218 @@
+/*
+ * The kernel vocabulary on AVX2 with FMA: 8 float lanes (4 double lanes),
+ * the names of lib/simd_sse2.h (which says what they promise). Every function
+ * carries the AVX2 target attribute: a kernel of this unit may run only where
+ * tbni_level_have(TBNI_LEVEL_AVX2) says so. Multiply and add stay separate
+ * (lib/internal.h turns contraction off) except in the F_MULADD family.
+ */
+#ifndef TBN_SIMD_VOCABULARY
+#define TBN_SIMD_VOCABULARY "avx2"
+
+#include <immintrin.h>
+
+typedef __m256 vf;
+typedef __m256i vi;
+typedef __m256d vd;
+#define W 8
+
+#define KATTR TBNI_TARGET_AVX2
+#define KFN static inline TBNI_TARGET_AVX2
+#define KFN_LOOP static TBNI_ALWAYS_INLINE TBNI_TARGET_AVX2
+#define KFN_EXPORT TBNI_TARGET_AVX2
+#define KNAME(name) name##_avx2
+#define KLEVEL TBNI_LEVEL_AVX2
+
+#define F_SET1 _mm256_set1_ps
+#define F_ZERO _mm256_setzero_ps
+#define F_LOADU _mm256_loadu_ps
+#define F_STOREU _mm256_storeu_ps
+#define F_STREAM _mm256_stream_ps
+#define F_ADD _mm256_add_ps
+#define F_SUB _mm256_sub_ps
+#define F_MUL _mm256_mul_ps
+#define F_DIV _mm256_div_ps
+#define F_SQRT _mm256_sqrt_ps
+#define F_MIN _mm256_min_ps
+#define F_MAX _mm256_max_ps
+#define F_AND _mm256_and_ps
+#define F_OR _mm256_or_ps
+#define F_XOR _mm256_xor_ps
+#define F_ANDNOT _mm256_andnot_ps
+#define F_CMPLT(a, b) _mm256_cmp_ps((a), (b), _CMP_LT_OQ)
+#define F_CMPLE(a, b) _mm256_cmp_ps((a), (b), _CMP_LE_OQ)
+#define F_CMPGE(a, b) _mm256_cmp_ps((a), (b), _CMP_GE_OQ)
+#define F_CMPGT(a, b) _mm256_cmp_ps((a), (b), _CMP_GT_OQ)
+#define F_CMPEQ(a, b) _mm256_cmp_ps((a), (b), _CMP_EQ_OQ)
+#define F_MOVEMASK _mm256_movemask_ps
+#define F_CVTT _mm256_cvttps_epi32
+#define F_MULADD _mm256_fmadd_ps
+#define F_NMULADD _mm256_fnmadd_ps
+#define F_MULSUB _mm256_fmsub_ps
+#define CAST_FI _mm256_castps_si256
+#define CAST_IF _mm256_castsi256_ps
+
+#define I_SET1 _mm256_set1_epi32
+#define I_ZERO _mm256_setzero_si256
+#define I_CVT _mm256_cvtepi32_ps
+#define I_ADD _mm256_add_epi32
+#define I_SUB _mm256_sub_epi32
+#define I_AND _mm256_and_si256
+#define I_OR _mm256_or_si256
+#define I_XOR _mm256_xor_si256
+#define I_ANDNOT _mm256_andnot_si256
+#define I_SLLI _mm256_slli_epi32
+#define I_SRAI _mm256_srai_epi32
+#define I_SRLI _mm256_srli_epi32
+#define I_CMPGT _mm256_cmpgt_epi32
+#define I_CMPEQ _mm256_cmpeq_epi32
+#define I_ABS _mm256_abs_epi32
+#define I_SIGN _mm256_sign_epi32 /* t negated where a < 0, 0 where a = 0 */
+#define I_MAX _mm256_max_epi32
+#define I_LOADU(p) _mm256_loadu_si256((const __m256i *)(const void *)(p))
+#define I_STOREU(p, v) _mm256_storeu_si256((__m256i *)(void *)(p), (v))
+#define I_STREAM(p, v) _mm256_stream_si256((__m256i *)(void *)(p), (v))
+
+#define D_SET1 _mm256_set1_pd
+#define D_ZERO _mm256_setzero_pd
+#define D_STOREU _mm256_storeu_pd
+#define D_ADD _mm256_add_pd
+#define D_SUB _mm256_sub_pd
+#define D_MUL _mm256_mul_pd
+#define D_SQRT _mm256_sqrt_pd
+#define D_MAX _mm256_max_pd
+#define D_AND _mm256_and_pd
+#define D_OR _mm256_or_pd
+#define D_ANDNOT _mm256_andnot_pd
+#define D_CMPLE(a, b) _mm256_cmp_pd((a), (b), _CMP_LE_OQ)
+#define D_CMPLT(a, b) _mm256_cmp_pd((a), (b), _CMP_LT_OQ)
+#define F_TO_D_LO(v) _mm256_cvtps_pd(_mm256_castps256_ps128(v))
+#define F_TO_D_HI(v) _mm256_cvtps_pd(_mm256_extractf128_ps((v), 1))
+
+KFN vf F_RSQRT_NR(vf a)
+{
+    vf r = _mm256_rsqrt_ps(a);
+    vf half_ar = _mm256_mul_ps(_mm256_mul_ps(a, _mm256_set1_ps(0.5f)), r);
+    return _mm256_mul_ps(r, _mm256_fnmadd_ps(half_ar, r, _mm256_set1_ps(1.5f)));
+}
+
+KFN vf v_load_u8(const unsigned char *p)
+{
+    return _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_loadl_epi64((const __m128i *)(const void *)p)));
+}
+
+KFN vf v_load_u16(const unsigned char *p)
+{
+    return _mm256_cvtepi32_ps(_mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)p)));
+}
+
+KFN void v_store_low16(unsigned char *out, vi v)
+{
+    v = _mm256_srai_epi32(_mm256_slli_epi32(v, 16), 16);
+    v = _mm256_permute4x64_epi64(_mm256_packs_epi32(v, v), 0x08);
+    _mm_storeu_si128((__m128i *)(void *)out, _mm256_castsi256_si128(v));
+}
+
+KFN void v_store_interleaved32(unsigned char *out, vi a, vi b)
+{
+    __m256i lo = _mm256_unpacklo_epi32(a, b), hi = _mm256_unpackhi_epi32(a, b);
+    _mm256_storeu_si256((__m256i *)(void *)out, _mm256_permute2x128_si256(lo, hi, 0x20));
+    _mm256_storeu_si256((__m256i *)(void *)(out + 32), _mm256_permute2x128_si256(lo, hi, 0x31));
+}
+
+/* Interleaved x, y, z of eight triples (three registers) to one register per
+ * component and back, with one lane-crossing permute per register and blends
+ * for the rest: blends run on three ports, shuffles on one, so this beats an
+ * in-lane shuffle transpose. In register k, component c of triple i sits at
+ * lane (3 i + c) mod 8; the blend masks pick those lanes, the permutes put
+ * the triples in order. */
+#define V_MASK_147 0x92 /* lanes 1, 4, 7 */
+#define V_MASK_25 0x24  /* lanes 2, 5 */
+#define V_MASK_036 0x49 /* lanes 0, 3, 6 */
+
+KFN void v_load3(const unsigned char *p, vf *x, vf *y, vf *z)
+{
+    const float *f = (const float *)(const void *)p;
+    vf in0 = _mm256_loadu_ps(f), in1 = _mm256_loadu_ps(f + 8), in2 = _mm256_loadu_ps(f + 16);
+    vf mx = _mm256_blend_ps(_mm256_blend_ps(in0, in1, V_MASK_147), in2, V_MASK_25);
+    vf my = _mm256_blend_ps(_mm256_blend_ps(in0, in1, V_MASK_25), in2, V_MASK_036);
+    vf mz = _mm256_blend_ps(_mm256_blend_ps(in0, in1, V_MASK_036), in2, V_MASK_147);
+    *x = _mm256_permutevar8x32_ps(mx, _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+    *y = _mm256_permutevar8x32_ps(my, _mm256_setr_epi32(1, 4, 7, 2, 5, 0, 3, 6));
+    *z = _mm256_permutevar8x32_ps(mz, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+}
+
+KFN void v_interleave3(vf x, vf y, vf z, vf out[3])
+{
+    vf px = _mm256_permutevar8x32_ps(x, _mm256_setr_epi32(0, 3, 6, 1, 4, 7, 2, 5));
+    vf py = _mm256_permutevar8x32_ps(y, _mm256_setr_epi32(5, 0, 3, 6, 1, 4, 7, 2));
+    vf pz = _mm256_permutevar8x32_ps(z, _mm256_setr_epi32(2, 5, 0, 3, 6, 1, 4, 7));
+    out[0] = _mm256_blend_ps(_mm256_blend_ps(px, py, V_MASK_147), pz, V_MASK_25);
+    out[1] = _mm256_blend_ps(_mm256_blend_ps(px, py, V_MASK_25), pz, V_MASK_036);
+    out[2] = _mm256_blend_ps(_mm256_blend_ps(px, py, V_MASK_036), pz, V_MASK_147);
+}
+
+KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
+{
+    float *f = (float *)(void *)p;
+    vf out[3];
+    int k;
+    v_interleave3(x, y, z, out);
+    for (k = 0; k < 3; k++) {
+        if (streaming)
+            _mm256_stream_ps(f + W * k, out[k]);
+        else
+            _mm256_storeu_ps(f + W * k, out[k]);
+    }
+}
+
+/* Other strides gather, where the lanes' byte offsets fit the gather's
+ * 32-bit indices. */
+KFN void v_load3_strided(const unsigned char *base, size_t stride, vf *x, vf *y, vf *z)
+{
+    if (stride == 12) {
+        v_load3(base, x, y, z);
+    } else if (stride <= INT32_MAX / W) {
+        const float *f = (const float *)(const void *)base;
+        __m256i offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32((int)stride));
+        *x = _mm256_i32gather_ps(f, offsets, 1);
+        *y = _mm256_i32gather_ps(f + 1, offsets, 1);
+        *z = _mm256_i32gather_ps(f + 2, offsets, 1);
+    } else {
+        float t[3][W];
+        int j;
+        for (j = 0; j < W; j++) {
+            float v[3];
+            memcpy(v, base + (size_t)j * stride, sizeof v);
+            t[0][j] = v[0];
+            t[1][j] = v[1];
+            t[2][j] = v[2];
+        }
+        *x = _mm256_loadu_ps(t[0]);
+        *y = _mm256_loadu_ps(t[1]);
+        *z = _mm256_loadu_ps(t[2]);
+    }
+}
+
+/* A 4 x 4 transpose in each half. */
+KFN void v_load4(const float *t, vf *x, vf *y, vf *z, vf *w)
+{
+    vf t0 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(t)), _mm_loadu_ps(t + 16), 1);
+    vf t1 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(t + 4)), _mm_loadu_ps(t + 20), 1);
+    vf t2 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(t + 8)), _mm_loadu_ps(t + 24), 1);
+    vf t3 = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(t + 12)), _mm_loadu_ps(t + 28), 1);
+    vf u0 = _mm256_unpacklo_ps(t0, t1), u1 = _mm256_unpacklo_ps(t2, t3);
+    vf u2 = _mm256_unpackhi_ps(t0, t1), u3 = _mm256_unpackhi_ps(t2, t3);
+    *x = _mm256_shuffle_ps(u0, u1, _MM_SHUFFLE(1, 0, 1, 0));
+    *y = _mm256_shuffle_ps(u0, u1, _MM_SHUFFLE(3, 2, 3, 2));
+    *z = _mm256_shuffle_ps(u2, u3, _MM_SHUFFLE(1, 0, 1, 0));
+    *w = _mm256_shuffle_ps(u2, u3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+KFN vf v_finite_or_zero(vf h)
+{
+    return _mm256_and_ps(_mm256_cmp_ps(_mm256_sub_ps(h, h), _mm256_setzero_ps(), _CMP_EQ_OQ), h);
+}
+
+#else
+#error "one SIMD vocabulary per translation unit"
+#endif

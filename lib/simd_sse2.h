@@ -1,0 +1,239 @@
+/*
+ * The kernel vocabulary on SSE2: 4 float lanes (2 double lanes). Included by
+ * a module's SSE2 translation unit, lib/M_sse2.c, before its kernel body
+ * lib/M_body.h; lib/simd_avx2.h and lib/simd_avx512.h define the same names
+ * for their ISAs, and doc/internals.md lists them. Each per-ISA unit holds
+ * one ISA, which is why the names need no undoing.
+ *
+ * Every operation is the IEEE operation of its scalar name, lane by lane, so
+ * a body that repeats a scalar reference's operations in its order gives its
+ * bits. The exceptions say so: F_RSQRT_NR (an estimate) and the multiply-adds
+ * F_MULADD, F_NMULADD and F_MULSUB, which round once on ISAs with FMA and
+ * twice here, for kernels whose results are not promised bit for bit.
+ */
+#ifndef TBN_SIMD_VOCABULARY
+#define TBN_SIMD_VOCABULARY "sse2"
+
+#include <emmintrin.h>
+
+typedef __m128 vf;   /* W floats */
+typedef __m128i vi;  /* W 32-bit integers */
+typedef __m128d vd;  /* W / 2 doubles */
+#define W 4
+
+#define KATTR
+#define KFN static inline
+#define KFN_LOOP static TBNI_ALWAYS_INLINE
+#define KFN_EXPORT
+#define KNAME(name) name##_sse2
+#define KLEVEL TBNI_LEVEL_SSE2
+
+#define F_SET1 _mm_set1_ps
+#define F_ZERO _mm_setzero_ps
+#define F_LOADU _mm_loadu_ps
+#define F_STOREU _mm_storeu_ps
+#define F_STREAM _mm_stream_ps
+#define F_ADD _mm_add_ps
+#define F_SUB _mm_sub_ps
+#define F_MUL _mm_mul_ps
+#define F_DIV _mm_div_ps
+#define F_SQRT _mm_sqrt_ps
+#define F_MIN _mm_min_ps
+#define F_MAX _mm_max_ps
+#define F_AND _mm_and_ps
+#define F_OR _mm_or_ps
+#define F_XOR _mm_xor_ps
+#define F_ANDNOT _mm_andnot_ps
+#define F_CMPLT _mm_cmplt_ps
+#define F_CMPLE _mm_cmple_ps
+#define F_CMPGE _mm_cmpge_ps
+#define F_CMPGT _mm_cmpgt_ps
+#define F_CMPEQ _mm_cmpeq_ps
+#define F_MOVEMASK _mm_movemask_ps
+#define F_CVTT _mm_cvttps_epi32
+#define F_MULADD(a, b, c) _mm_add_ps(_mm_mul_ps((a), (b)), (c))
+#define F_NMULADD(a, b, c) _mm_sub_ps((c), _mm_mul_ps((a), (b)))
+#define F_MULSUB(a, b, c) _mm_sub_ps(_mm_mul_ps((a), (b)), (c))
+#define CAST_FI _mm_castps_si128
+#define CAST_IF _mm_castsi128_ps
+
+#define I_SET1 _mm_set1_epi32
+#define I_ZERO _mm_setzero_si128
+#define I_CVT _mm_cvtepi32_ps
+#define I_ADD _mm_add_epi32
+#define I_SUB _mm_sub_epi32
+#define I_AND _mm_and_si128
+#define I_OR _mm_or_si128
+#define I_XOR _mm_xor_si128
+#define I_ANDNOT _mm_andnot_si128
+#define I_SLLI _mm_slli_epi32
+#define I_SRAI _mm_srai_epi32
+#define I_SRLI _mm_srli_epi32
+#define I_CMPGT _mm_cmpgt_epi32
+#define I_CMPEQ _mm_cmpeq_epi32
+#define I_LOADU(p) _mm_loadu_si128((const __m128i *)(const void *)(p))
+#define I_STOREU(p, v) _mm_storeu_si128((__m128i *)(void *)(p), (v))
+#define I_STREAM(p, v) _mm_stream_si128((__m128i *)(void *)(p), (v))
+
+#define D_SET1 _mm_set1_pd
+#define D_ZERO _mm_setzero_pd
+#define D_STOREU _mm_storeu_pd
+#define D_ADD _mm_add_pd
+#define D_SUB _mm_sub_pd
+#define D_MUL _mm_mul_pd
+#define D_SQRT _mm_sqrt_pd
+#define D_MAX _mm_max_pd
+#define D_AND _mm_and_pd
+#define D_OR _mm_or_pd
+#define D_ANDNOT _mm_andnot_pd
+#define D_CMPLE _mm_cmple_pd
+#define D_CMPLT _mm_cmplt_pd
+/* Lanes 0 .. W/2 - 1 and W/2 .. W - 1 of a float vector, widened. */
+#define F_TO_D_LO(v) _mm_cvtps_pd(v)
+#define F_TO_D_HI(v) _mm_cvtps_pd(_mm_movehl_ps((v), (v)))
+
+/* SSE2 has no 32-bit integer abs, sign or max: shifts and masks. */
+KFN vi I_ABS(vi v)
+{
+    vi s = _mm_srai_epi32(v, 31);
+    return _mm_sub_epi32(_mm_xor_si128(v, s), s);
+}
+
+/* t negated where a < 0. */
+KFN vi I_SIGN(vi t, vi a)
+{
+    vi s = _mm_srai_epi32(a, 31);
+    return _mm_sub_epi32(_mm_xor_si128(t, s), s);
+}
+
+KFN vi I_MAX(vi a, vi b)
+{
+    vi a_greater = _mm_cmpgt_epi32(a, b);
+    return _mm_or_si128(_mm_and_si128(a_greater, a), _mm_andnot_si128(a_greater, b));
+}
+
+/* 1/sqrt(a) to about 22 bits: the hardware estimate and one Newton step. */
+KFN vf F_RSQRT_NR(vf a)
+{
+    vf r = _mm_rsqrt_ps(a);
+    vf half_arr = _mm_mul_ps(_mm_mul_ps(_mm_mul_ps(a, _mm_set1_ps(0.5f)), r), r);
+    return _mm_mul_ps(r, _mm_sub_ps(_mm_set1_ps(1.5f), half_arr));
+}
+
+/* W bytes, W uint16 (little-endian), as floats. */
+KFN vf v_load_u8(const unsigned char *p)
+{
+    int32_t word;
+    vi zero = _mm_setzero_si128(), v;
+    memcpy(&word, p, sizeof word);
+    v = _mm_unpacklo_epi8(_mm_cvtsi32_si128(word), zero);
+    return _mm_cvtepi32_ps(_mm_unpacklo_epi16(v, zero));
+}
+
+KFN vf v_load_u16(const unsigned char *p)
+{
+    vi v = _mm_loadl_epi64((const __m128i *)(const void *)p);
+    return _mm_cvtepi32_ps(_mm_unpacklo_epi16(v, _mm_setzero_si128()));
+}
+
+/* The low 16 bits of each lane, stored as W uint16. */
+KFN void v_store_low16(unsigned char *out, vi v)
+{
+    v = _mm_srai_epi32(_mm_slli_epi32(v, 16), 16);
+    _mm_storel_epi64((__m128i *)(void *)out, _mm_packs_epi32(v, v));
+}
+
+/* Lane pairs (a0, b0), (a1, b1), ... stored as 2 W consecutive 32-bit words. */
+KFN void v_store_interleaved32(unsigned char *out, vi a, vi b)
+{
+    _mm_storeu_si128((__m128i *)(void *)out, _mm_unpacklo_epi32(a, b));
+    _mm_storeu_si128((__m128i *)(void *)(out + 16), _mm_unpackhi_epi32(a, b));
+}
+
+/* W packed x, y, z triples (x0 y0 z0 x1 | y1 z1 x2 y2 | z2 x3 y3 z3) to one
+ * vector per component. */
+KFN void v_load3(const unsigned char *p, vf *x, vf *y, vf *z)
+{
+    const float *f = (const float *)(const void *)p;
+    vf in0 = _mm_loadu_ps(f), in1 = _mm_loadu_ps(f + 4), in2 = _mm_loadu_ps(f + 8);
+    vf px = _mm_shuffle_ps(in1, in2, _MM_SHUFFLE(0, 1, 0, 2));
+    vf sy = _mm_shuffle_ps(in0, in1, _MM_SHUFFLE(0, 0, 0, 1));
+    vf qy = _mm_shuffle_ps(in1, in2, _MM_SHUFFLE(0, 2, 0, 3));
+    vf sz = _mm_shuffle_ps(in0, in1, _MM_SHUFFLE(0, 1, 0, 2));
+    vf qz = _mm_shuffle_ps(in2, in2, _MM_SHUFFLE(0, 3, 0, 0));
+    *x = _mm_shuffle_ps(in0, px, _MM_SHUFFLE(2, 0, 3, 0));
+    *y = _mm_shuffle_ps(sy, qy, _MM_SHUFFLE(2, 0, 2, 0));
+    *z = _mm_shuffle_ps(sz, qz, _MM_SHUFFLE(2, 0, 2, 0));
+}
+
+/* The inverse of v_load3 into three vectors, what v_store3 writes. */
+KFN void v_interleave3(vf x, vf y, vf z, vf out[3])
+{
+    vf a = _mm_unpacklo_ps(x, y), b = _mm_unpackhi_ps(x, y);   /* x0 y0 x1 y1, x2 y2 x3 y3 */
+    vf t = _mm_shuffle_ps(z, a, _MM_SHUFFLE(2, 2, 0, 0));      /* z0 z0 x1 x1 */
+    vf u = _mm_shuffle_ps(a, z, _MM_SHUFFLE(1, 1, 3, 3));      /* y1 y1 z1 z1 */
+    vf v = _mm_shuffle_ps(z, b, _MM_SHUFFLE(3, 2, 3, 2));      /* z2 z3 x3 y3 */
+    out[0] = _mm_shuffle_ps(a, t, _MM_SHUFFLE(2, 0, 1, 0));
+    out[1] = _mm_shuffle_ps(u, b, _MM_SHUFFLE(1, 0, 2, 0));
+    out[2] = _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 3, 2, 0));
+}
+
+/* W packed triples from one vector per component; streaming: non-temporal
+ * stores, p then W * 4-byte aligned. */
+KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
+{
+    float *f = (float *)(void *)p;
+    vf out[3];
+    int k;
+    v_interleave3(x, y, z, out);
+    for (k = 0; k < 3; k++) {
+        if (streaming)
+            _mm_stream_ps(f + W * k, out[k]);
+        else
+            _mm_storeu_ps(f + W * k, out[k]);
+    }
+}
+
+/* W triples stride bytes apart (12 = packed) to one vector per component. */
+KFN void v_load3_strided(const unsigned char *base, size_t stride, vf *x, vf *y, vf *z)
+{
+    if (stride == 12) {
+        v_load3(base, x, y, z);
+    } else {
+        float t[3][W];
+        int j;
+        for (j = 0; j < W; j++) {
+            float v[3];
+            memcpy(v, base + (size_t)j * stride, sizeof v);
+            t[0][j] = v[0];
+            t[1][j] = v[1];
+            t[2][j] = v[2];
+        }
+        *x = _mm_loadu_ps(t[0]);
+        *y = _mm_loadu_ps(t[1]);
+        *z = _mm_loadu_ps(t[2]);
+    }
+}
+
+/* W packed x, y, z, w quadruples to one vector per component. */
+KFN void v_load4(const float *t, vf *x, vf *y, vf *z, vf *w)
+{
+    vf t0 = _mm_loadu_ps(t), t1 = _mm_loadu_ps(t + 4), t2 = _mm_loadu_ps(t + 8), t3 = _mm_loadu_ps(t + 12);
+    vf u0 = _mm_unpacklo_ps(t0, t1), u1 = _mm_unpacklo_ps(t2, t3);
+    vf u2 = _mm_unpackhi_ps(t0, t1), u3 = _mm_unpackhi_ps(t2, t3);
+    *x = _mm_movelh_ps(u0, u1);
+    *y = _mm_movehl_ps(u1, u0);
+    *z = _mm_movelh_ps(u2, u3);
+    *w = _mm_movehl_ps(u3, u2);
+}
+
+/* h where it is finite, else 0 (x - x is 0 exactly for finite x and NaN for
+ * NaN and Inf). */
+KFN vf v_finite_or_zero(vf h)
+{
+    return _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(h, h), _mm_setzero_ps()), h);
+}
+
+#else
+#error "one SIMD vocabulary per translation unit"
+#endif
