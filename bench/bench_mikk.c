@@ -20,13 +20,13 @@ typedef struct mikk_input {
     float *out;
     void *scratch;
     size_t scratch_size;
-    int level;
+    tbni_level level;
 } mikk_input;
 
 static void run_mikk(void *arg)
 {
     mikk_input *in = (mikk_input *)arg;
-    (void)tbni_mikk_tangents_path(&in->mesh, in->out, in->scratch, in->scratch_size, in->level);
+    (void)tbni_mikk_tangents_path(&in->mesh, in->out, in->scratch, in->scratch_size, in->level, false);
     bench_sink(in->out, in->mesh.index_count * 4 * sizeof(float));
 }
 
@@ -213,11 +213,11 @@ void bench_mikk(bench_ctx *ctx)
             row.unit = "tri";
             row.bytes = (double)bytes;
             row.candidate = "libtbn";
-            in.level = TBNI_MIKK_BEST;
+            in.level = TBNI_LEVEL_BEST;
             bench_run(ctx, &row, run_mikk, &in);
             memcpy(check, in.out, ni * 16);
             row.candidate = "scalar";
-            in.level = TBNI_MIKK_SCALAR;
+            in.level = TBNI_LEVEL_SCALAR;
             bench_run(ctx, &row, run_mikk, &in);
             /* Both paths bit-identical; every tangent unit length, w = +1 (the
              * grid's UVs are not mirrored), and orthogonal to its normal. */

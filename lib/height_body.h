@@ -7,7 +7,7 @@
  * vectors); tbni_height_run gives the rest to the scalar stages.
  */
 
-KATTR static size_t KNAME(load)(tbn_format format, const unsigned char *src_row, size_t first, size_t count,
+static KATTR size_t k_load(tbn_format format, const unsigned char *src_row, size_t first, size_t count,
                                  float *out)
 {
     size_t i = 0;
@@ -38,7 +38,7 @@ KATTR static size_t KNAME(load)(tbn_format format, const unsigned char *src_row,
 
 /* Multiplies by a small whole constant the way the scalar code does: a
  * product by 1 is the value itself and by 2 equals the sum with itself. */
-KATTR static inline vf KNAME(times)(vf v, int k)
+KFN vf k_times(vf v, int k)
 {
     if (k == 1)
         return v;
@@ -47,7 +47,7 @@ KATTR static inline vf KNAME(times)(vf v, int k)
     return F_MUL(F_SET1((float)k), v);
 }
 
-KATTR static inline vf KNAME(clamp_slope)(vf s)
+KFN vf k_clamp_slope(vf s)
 {
     return F_MIN(F_MAX(s, F_SET1(-TBNI_HEIGHT_SLOPE_LIMIT)), F_SET1(TBNI_HEIGHT_SLOPE_LIMIT));
 }
@@ -57,25 +57,25 @@ KATTR static inline vf KNAME(clamp_slope)(vf s)
  * they give the row's d and s; applied down the window to the rows' d and s
  * they give the x and y sums. The same expressions as height.c's scalar
  * stages, in the same order. Always inlined with a constant filter. */
-KATTR static TBNI_ALWAYS_INLINE vf KNAME(derivative)(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
+KFN_LOOP vf k_derivative(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
 {
     switch (filter) {
     case TBN_FILTER_FORWARD:
         return F_SUB(p1, c);
     case TBN_FILTER_SOBEL5:
-        return F_ADD(KNAME(times)(F_SUB(p1, m1), 2), F_SUB(p2, m2));
+        return F_ADD(k_times(F_SUB(p1, m1), 2), F_SUB(p2, m2));
     default:
         return F_SUB(p1, m1);
     }
 }
 
-KATTR static TBNI_ALWAYS_INLINE vf KNAME(smoothing)(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
+KFN_LOOP vf k_smoothing(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
 {
     switch (filter) {
     case TBN_FILTER_SOBEL:
-        return F_ADD(F_ADD(m1, p1), KNAME(times)(c, 2));
+        return F_ADD(F_ADD(m1, p1), k_times(c, 2));
     case TBN_FILTER_SCHARR:
-        return F_ADD(KNAME(times)(F_ADD(m1, p1), 3), KNAME(times)(c, 10));
+        return F_ADD(k_times(F_ADD(m1, p1), 3), k_times(c, 10));
     case TBN_FILTER_PREWITT:
         return F_ADD(F_ADD(m1, p1), c);
     case TBN_FILTER_SOBEL5:
@@ -86,26 +86,26 @@ KATTR static TBNI_ALWAYS_INLINE vf KNAME(smoothing)(tbn_filter filter, vf m2, vf
 }
 
 /* One input row's d and s at vector i (p indexable from -radius). */
-KATTR static TBNI_ALWAYS_INLINE void KNAME(rowprep_at)(tbn_filter filter, const float *p, ptrdiff_t i, vf *d,
+KFN_LOOP void k_rowprep_at(tbn_filter filter, const float *p, ptrdiff_t i, vf *d,
                                                           vf *s)
 {
     int wide = filter == TBN_FILTER_SOBEL5;
     vf m2 = wide ? AT(p, i, -2) : F_ZERO(), p2 = wide ? AT(p, i, 2) : F_ZERO();
     vf m1 = AT(p, i, -1), c = AT(p, i, 0), p1 = AT(p, i, 1);
-    *d = KNAME(derivative)(filter, m2, m1, c, p1, p2);
-    *s = KNAME(smoothing)(filter, m2, m1, c, p1, p2);
+    *d = k_derivative(filter, m2, m1, c, p1, p2);
+    *s = k_smoothing(filter, m2, m1, c, p1, p2);
 }
 
 /* The window's x and y sums at vector i: the rows' d smoothed down, their s
  * differenced down. */
-KATTR static TBNI_ALWAYS_INLINE void KNAME(window_at)(tbn_filter filter, const float *const *d,
+KFN_LOOP void k_window_at(tbn_filter filter, const float *const *d,
                                                          const float *const *s, ptrdiff_t i, vf *gx, vf *gy)
 {
     int wide = filter == TBN_FILTER_SOBEL5, c = wide ? 2 : 1;
     vf zero = F_ZERO();
-    *gx = KNAME(smoothing)(filter, wide ? AT(d[0], i, 0) : zero, AT(d[c - 1], i, 0), AT(d[c], i, 0),
+    *gx = k_smoothing(filter, wide ? AT(d[0], i, 0) : zero, AT(d[c - 1], i, 0), AT(d[c], i, 0),
                         AT(d[c + 1], i, 0), wide ? AT(d[4], i, 0) : zero);
-    *gy = KNAME(derivative)(filter, wide ? AT(s[0], i, 0) : zero, AT(s[c - 1], i, 0), AT(s[c], i, 0),
+    *gy = k_derivative(filter, wide ? AT(s[0], i, 0) : zero, AT(s[c - 1], i, 0), AT(s[c], i, 0),
                          AT(s[c + 1], i, 0), wide ? AT(s[4], i, 0) : zero);
 }
 
@@ -127,12 +127,12 @@ KATTR static TBNI_ALWAYS_INLINE void KNAME(window_at)(tbn_filter filter, const f
 #define ROWPREP_LOOP(F) \
     for (i = 0; i < (ptrdiff_t)n; i += W) { \
         vf dv, sv; \
-        KNAME(rowprep_at)((F), p, i, &dv, &sv); \
+        k_rowprep_at((F), p, i, &dv, &sv); \
         F_STOREU(d + i, dv); \
         F_STOREU(s + i, sv); \
     }
 
-KATTR static void KNAME(rowprep)(tbn_filter filter, const float *p, size_t n, float *d, float *s)
+static KATTR void k_rowprep(tbn_filter filter, const float *p, size_t n, float *d, float *s)
 {
     ptrdiff_t i;
     FOR_FILTER(ROWPREP_LOOP)
@@ -141,26 +141,26 @@ KATTR static void KNAME(rowprep)(tbn_filter filter, const float *p, size_t n, fl
 #undef ROWPREP_LOOP
 
 /* The slopes from the raw sums: scaled, and clamped where that can act. */
-KATTR static inline void KNAME(scale_slopes)(vf gx, vf gy, vf kx, vf ky, int clamp, vf *sx, vf *sy)
+KFN void k_scale_slopes(vf gx, vf gy, vf kx, vf ky, int clamp, vf *sx, vf *sy)
 {
     *sx = F_MUL(gx, kx);
     *sy = F_MUL(gy, ky);
     if (clamp) {
-        *sx = KNAME(clamp_slope)(*sx);
-        *sy = KNAME(clamp_slope)(*sy);
+        *sx = k_clamp_slope(*sx);
+        *sy = k_clamp_slope(*sy);
     }
 }
 
 #define SLOPE_LOOP(F) \
     for (i = 0; i < (ptrdiff_t)n; i += W) { \
         vf gx, gy, a, b; \
-        KNAME(window_at)((F), d, s, i, &gx, &gy); \
-        KNAME(scale_slopes)(gx, gy, vkx, vky, clamp, &a, &b); \
+        k_window_at((F), d, s, i, &gx, &gy); \
+        k_scale_slopes(gx, gy, vkx, vky, clamp, &a, &b); \
         F_STOREU(sx + i, a); \
         F_STOREU(sy + i, b); \
     }
 
-KATTR static void KNAME(slopes)(tbn_filter filter, const float *const *d, const float *const *s, size_t n,
+static KATTR void k_slopes(tbn_filter filter, const float *const *d, const float *const *s, size_t n,
                                    float kx, float ky, int clamp, float *sx, float *sy)
 {
     vf vkx = F_SET1(kx), vky = F_SET1(ky);
@@ -172,7 +172,7 @@ KATTR static void KNAME(slopes)(tbn_filter filter, const float *const *d, const 
 #undef AT
 
 /* normalize(sx, sy, 1), as normalise_slopes in height.c. */
-KATTR static inline void KNAME(normalise)(const float *sx, const float *sy, vf *x, vf *y, vf *z)
+KFN void k_normalise(const float *sx, const float *sy, vf *x, vf *y, vf *z)
 {
     vf a = F_LOADU(sx), b = F_LOADU(sy), one = F_SET1(1.0f);
     vf inv = F_DIV(one, F_SQRT(F_ADD(F_ADD(F_MUL(a, a), F_MUL(b, b)), one)));
@@ -184,7 +184,7 @@ KATTR static inline void KNAME(normalise)(const float *sx, const float *sy, vf *
 /* Half the normal: 0.5 * x, 0.5 * y, 0.5 * z, which the encoders start from.
  * sx * (0.5 inv) is exactly 0.5 * (sx * inv): halving commutes with rounding
  * (and where it underflows, adding 0.5 next absorbs the difference). */
-KATTR static inline void KNAME(half_normalise_v)(vf a, vf b, vf *x, vf *y, vf *z)
+KFN void k_half_normalise_v(vf a, vf b, vf *x, vf *y, vf *z)
 {
     vf one = F_SET1(1.0f);
     vf half_inv = F_MUL(F_SET1(0.5f), F_DIV(one, F_SQRT(F_ADD(F_ADD(F_MUL(a, a), F_MUL(b, b)), one))));
@@ -193,14 +193,14 @@ KATTR static inline void KNAME(half_normalise_v)(vf a, vf b, vf *x, vf *y, vf *z
     *z = half_inv;
 }
 
-KATTR static inline void KNAME(half_normalise)(const float *sx, const float *sy, vf *x, vf *y, vf *z)
+KFN void k_half_normalise(const float *sx, const float *sy, vf *x, vf *y, vf *z)
 {
-    KNAME(half_normalise_v)(F_LOADU(sx), F_LOADU(sy), x, y, z);
+    k_half_normalise_v(F_LOADU(sx), F_LOADU(sy), x, y, z);
 }
 
 /* tbni_unorm_from_signed for |v| <= 1 (plus rounding), given 0.5 v: the same
  * products, then truncation after adding the float just below a half. */
-KATTR static inline vi KNAME(quantise)(vf half_v, vf max)
+KFN vi k_quantise(vf half_v, vf max)
 {
     vf scaled = F_MUL(F_ADD(half_v, F_SET1(0.5f)), max);
     return F_CVTT(F_ADD(scaled, F_SET1(TBNI_HEIGHT_HALF_BELOW)));
@@ -214,7 +214,7 @@ KATTR static inline vi KNAME(quantise)(vf half_v, vf max)
             I_STOREU((p), (v)); \
     } while (0)
 
-KATTR static size_t KNAME(encode)(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
+static KATTR size_t k_encode(tbn_format format, const float *sx, const float *sy, size_t n, int stream,
                                    unsigned char *out)
 {
     size_t i = 0, bytes = tbni_format_bytes(format);
@@ -226,33 +226,33 @@ KATTR static size_t KNAME(encode)(tbn_format format, const float *sx, const floa
         vi alpha = I_SET1(-16777216); /* 0xFF000000 */
         for (; i + W <= n; i += W) {
             vi r, g, b;
-            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
-            r = KNAME(quantise)(x, max8);
-            g = KNAME(quantise)(y, max8);
-            b = KNAME(quantise)(z, max8);
+            k_half_normalise(sx + i, sy + i, &x, &y, &z);
+            r = k_quantise(x, max8);
+            g = k_quantise(y, max8);
+            b = k_quantise(z, max8);
             STORE_OUT(out + 4 * i, I_OR(I_OR(r, I_SLLI(g, 8)), I_OR(I_SLLI(b, 16), alpha)));
         }
         break;
     }
     case TBN_FORMAT_RG8:
         for (; i + W <= n; i += W) {
-            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
-            v_store_low16(out + 2 * i, I_OR(KNAME(quantise)(x, max8), I_SLLI(KNAME(quantise)(y, max8), 8)));
+            k_half_normalise(sx + i, sy + i, &x, &y, &z);
+            v_store_low16(out + 2 * i, I_OR(k_quantise(x, max8), I_SLLI(k_quantise(y, max8), 8)));
         }
         break;
     case TBN_FORMAT_RG16:
         for (; i + W <= n; i += W) {
-            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
-            STORE_OUT(out + 4 * i, I_OR(KNAME(quantise)(x, max16), I_SLLI(KNAME(quantise)(y, max16), 16)));
+            k_half_normalise(sx + i, sy + i, &x, &y, &z);
+            STORE_OUT(out + 4 * i, I_OR(k_quantise(x, max16), I_SLLI(k_quantise(y, max16), 16)));
         }
         break;
     case TBN_FORMAT_RGBA16: {
         vi alpha = I_SET1(-65536); /* 0xFFFF0000 */
         for (; i + W <= n; i += W) {
             vi rg, ba;
-            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
-            rg = I_OR(KNAME(quantise)(x, max16), I_SLLI(KNAME(quantise)(y, max16), 16));
-            ba = I_OR(KNAME(quantise)(z, max16), alpha);
+            k_half_normalise(sx + i, sy + i, &x, &y, &z);
+            rg = I_OR(k_quantise(x, max16), I_SLLI(k_quantise(y, max16), 16));
+            ba = I_OR(k_quantise(z, max16), alpha);
             v_store_interleaved32(out + 8 * i, rg, ba);
         }
         break;
@@ -263,10 +263,10 @@ KATTR static size_t KNAME(encode)(tbn_format format, const float *sx, const floa
             int32_t c[3][W];
             vf max = format == TBN_FORMAT_RGB8 ? max8 : max16;
             size_t k;
-            KNAME(half_normalise)(sx + i, sy + i, &x, &y, &z);
-            I_STOREU(c[0], KNAME(quantise)(x, max));
-            I_STOREU(c[1], KNAME(quantise)(y, max));
-            I_STOREU(c[2], KNAME(quantise)(z, max));
+            k_half_normalise(sx + i, sy + i, &x, &y, &z);
+            I_STOREU(c[0], k_quantise(x, max));
+            I_STOREU(c[1], k_quantise(y, max));
+            I_STOREU(c[2], k_quantise(z, max));
             for (k = 0; k < W; k++) {
                 unsigned char *p = out + bytes * (i + k);
                 if (format == TBN_FORMAT_RGB8) {
@@ -285,7 +285,7 @@ KATTR static size_t KNAME(encode)(tbn_format format, const float *sx, const floa
         break;
     case TBN_FORMAT_RGB32F:
         for (; i + W <= n; i += W) {
-            KNAME(normalise)(sx + i, sy + i, &x, &y, &z);
+            k_normalise(sx + i, sy + i, &x, &y, &z);
             v_store3(out + 12 * i, x, y, z, 0);
         }
         break;
@@ -302,7 +302,7 @@ KATTR static size_t KNAME(encode)(tbn_format format, const float *sx, const floa
  * the normal and its codes, vector by vector, so that the filter's arithmetic
  * runs while the divider works on the normalisation. Exactly the stages'
  * expressions; the tail goes through the stages. */
-KATTR static TBNI_ALWAYS_INLINE size_t KNAME(fused_loop)(tbn_filter filter, tbn_format format, const float *p,
+KFN_LOOP size_t k_fused_loop(tbn_filter filter, tbn_format format, const float *p,
                                                              float *const *d, float *const *s, unsigned last,
                                                              size_t n, float kx, float ky, int clamp, int nt,
                                                              unsigned char *out)
@@ -312,27 +312,27 @@ KATTR static TBNI_ALWAYS_INLINE size_t KNAME(fused_loop)(tbn_filter filter, tbn_
     size_t i;
     for (i = 0; i + W <= n; i += W) {
         vf dv, sv, gx, gy, a, b, x, y, z;
-        KNAME(rowprep_at)(filter, p, (ptrdiff_t)i, &dv, &sv);
+        k_rowprep_at(filter, p, (ptrdiff_t)i, &dv, &sv);
         F_STOREU(d[last] + i, dv);
         F_STOREU(s[last] + i, sv);
-        KNAME(window_at)(filter, (const float *const *)d, (const float *const *)s, (ptrdiff_t)i, &gx, &gy);
-        KNAME(scale_slopes)(gx, gy, vkx, vky, clamp, &a, &b);
-        KNAME(half_normalise_v)(a, b, &x, &y, &z);
+        k_window_at(filter, (const float *const *)d, (const float *const *)s, (ptrdiff_t)i, &gx, &gy);
+        k_scale_slopes(gx, gy, vkx, vky, clamp, &a, &b);
+        k_half_normalise_v(a, b, &x, &y, &z);
         if (format == TBN_FORMAT_RGBA8) {
-            vi r = KNAME(quantise)(x, max8), g = KNAME(quantise)(y, max8), bl = KNAME(quantise)(z, max8);
+            vi r = k_quantise(x, max8), g = k_quantise(y, max8), bl = k_quantise(z, max8);
             vi px = I_OR(I_OR(r, I_SLLI(g, 8)), I_OR(I_SLLI(bl, 16), alpha));
             if (nt)
                 I_STREAM(out + 4 * i, px);
             else
                 I_STOREU(out + 4 * i, px);
         } else {
-            v_store_low16(out + 2 * i, I_OR(KNAME(quantise)(x, max8), I_SLLI(KNAME(quantise)(y, max8), 8)));
+            v_store_low16(out + 2 * i, I_OR(k_quantise(x, max8), I_SLLI(k_quantise(y, max8), 8)));
         }
     }
     return i;
 }
 
-KATTR static int KNAME(fused)(tbn_filter filter, tbn_format format, const float *p, float *const *d,
+static KATTR int k_fused(tbn_filter filter, tbn_format format, const float *p, float *const *d,
                               float *const *s, size_t n, float kx, float ky, int clamp, int stream,
                               unsigned char *out, size_t *done)
 {
@@ -345,16 +345,16 @@ KATTR static int KNAME(fused)(tbn_filter filter, tbn_format format, const float 
         return 0;
 #define FUSED_CALL(F) \
     i = format == TBN_FORMAT_RGBA8 \
-        ? KNAME(fused_loop)((F), TBN_FORMAT_RGBA8, p, d, s, last, n, kx, ky, clamp, nt, out) \
-        : KNAME(fused_loop)((F), TBN_FORMAT_RG8, p, d, s, last, n, kx, ky, clamp, nt, out)
+        ? k_fused_loop((F), TBN_FORMAT_RGBA8, p, d, s, last, n, kx, ky, clamp, nt, out) \
+        : k_fused_loop((F), TBN_FORMAT_RG8, p, d, s, last, n, kx, ky, clamp, nt, out)
     FOR_FILTER(FUSED_CALL)
 #undef FUSED_CALL
     if (i < n)
-        KNAME(rowprep)(filter, p + i, n - i, d[last] + i, s[last] + i);
+        k_rowprep(filter, p + i, n - i, d[last] + i, s[last] + i);
     *done = i;
     return 1;
 }
 
 #undef FOR_FILTER
 
-const tbni_height_kernels KNAME(tbni_height) = { KNAME(load), KNAME(rowprep), KNAME(slopes), KNAME(encode), KNAME(fused) };
+const tbni_height_kernels KNAME(tbni_height) = { k_load, k_rowprep, k_slopes, k_encode, k_fused };

@@ -47,25 +47,8 @@
 #define TBNI_MIKK_PREFETCH(p) ((void)(p))
 #endif
 
-enum {
-    TRI_DEGENERATE = 1u,   /* two positions equal: left out until stage 6 */
-    TRI_ANY = 4u,          /* no usable UV derivative: joins any group */
-    TRI_PRESERVING = 8u    /* UV area > 0 */
-};
-
 /* Largest corner or vertex count: indices and NONE must fit in uint32_t. */
 #define MIKK_MAX_COUNT ((size_t)0xFFFFFFF0u)
-
-/* Everything about one triangle that the walks over neighbours read, in one
- * 32-byte record: w[k] is corner k's welded vertex, nb[k] the triangle across
- * the edge from corner k to the next (NONE if unpaired), flags the TRI_* bits
- * and, from bit 16, which corners a group has taken. */
-typedef struct mikk_tri {
-    uint32_t w[3];
-    uint32_t nb[3];
-    uint32_t flags;
-    uint32_t pad;
-} mikk_tri;
 
 #define TRI_ASSIGNED(k) (1u << (16 + (k)))
 
@@ -192,26 +175,6 @@ float tbni_mikk_acos_libm(float x)
     return (float)acos((double)x);
 }
 
-/* asin(sqrt z) / sqrt z on [0, 1/4]: a degree-13 Chebyshev interpolant in z
- * turned into monomial form, relative error below 3e-15 (13 ulps of double),
- * evaluated by Estrin's scheme for a short dependency chain. */
-#define ASIN_C0 0.9999999999999972
-#define ASIN_C1 0.1666666666684282
-#define ASIN_C2 0.07499999970330683
-#define ASIN_C3 0.04464287887608836
-#define ASIN_C4 0.030381094609644957
-#define ASIN_C5 0.02239229512779822
-#define ASIN_C6 0.01704065805854807
-#define ASIN_C7 0.017271534746962445
-#define ASIN_C8 (-0.01289668240738309)
-#define ASIN_C9 0.13608924108207646
-#define ASIN_C10 (-0.4392471411977255)
-#define ASIN_C11 1.0445313153134033
-#define ASIN_C12 (-1.4103104649382951)
-#define ASIN_C13 0.8740216479596066
-#define ACOS_PI 3.141592653589793
-#define ACOS_HALF_PI 1.5707963267948966
-
 static inline double asin_ratio(double z)
 {
     double z2 = z * z, z4 = z2 * z2, z8 = z4 * z4;
@@ -220,17 +183,6 @@ static inline double asin_ratio(double z)
     double q2 = (ASIN_C8 + ASIN_C9 * z) + (ASIN_C10 + ASIN_C11 * z) * z2;
     double q3 = ASIN_C12 + ASIN_C13 * z;
     return (q0 + q1 * z4) + (q2 + q3 * z4) * z8;
-}
-
-/* r is within 2^-46 relative of acos x. Rounding it to float gives the
- * correctly rounded answer unless acos x is that close to a midpoint between
- * two floats: the 29 fraction bits a float drops then lie near 2^28, and
- * (about once in 30000 calls) libm decides. */
-static inline bool acos_rounding_is_safe(double r)
-{
-    uint64_t bits;
-    memcpy(&bits, &r, sizeof bits);
-    return (uint32_t)(bits & 0x1FFFFFFFu) - (0x10000000u - 0x1000u) >= 0x2000u;
 }
 
 static inline double acos_double(double x)
@@ -478,182 +430,22 @@ static void triangle_scalar(mikk_ctx *x, size_t t)
     }
 }
 
-/* The SIMD kernels: lib/mikk_kernel.c over each instruction set's vectors. */
-#if defined(TBNI_SSE2)
-#include <emmintrin.h>
-#define MK(name) name##_sse2
-#define MK_ATTR
-#define MK_LANES 4
-#define VF __m128
-#define VD __m128d
-#define F_ADD _mm_add_ps
-#define F_SUB _mm_sub_ps
-#define F_MUL _mm_mul_ps
-#define F_DIV _mm_div_ps
-#define F_SQRT _mm_sqrt_ps
-#define F_AND _mm_and_ps
-#define F_OR _mm_or_ps
-#define F_ANDNOT _mm_andnot_ps
-#define F_XOR _mm_xor_ps
-#define F_CMPEQ _mm_cmpeq_ps
-#define F_CMPGT _mm_cmpgt_ps
-#define F_CMPLT _mm_cmplt_ps
-#define F_SET1 _mm_set1_ps
-#define F_ZERO _mm_setzero_ps
-#define F_LOADU _mm_loadu_ps
-#define F_STOREU _mm_storeu_ps
-#define F_MOVEMASK _mm_movemask_ps
-#define F_ABS_MASK _mm_castsi128_ps(_mm_set1_epi32(0x7FFFFFFF))
-#define F_TO_D_LO(v) _mm_cvtps_pd(v)
-#define F_TO_D_HI(v) _mm_cvtps_pd(_mm_movehl_ps(v, v))
-#define D_ADD _mm_add_pd
-#define D_SUB _mm_sub_pd
-#define D_MUL _mm_mul_pd
-#define D_SQRT _mm_sqrt_pd
-#define D_AND _mm_and_pd
-#define D_OR _mm_or_pd
-#define D_ANDNOT _mm_andnot_pd
-#define D_CMPLE _mm_cmple_pd
-#define D_CMPLT _mm_cmplt_pd
-#define D_SET1 _mm_set1_pd
-#define D_ZERO _mm_setzero_pd
-#define D_STOREU _mm_storeu_pd
-#define D_ABS_MASK _mm_castsi128_pd(_mm_set1_epi64x(0x7FFFFFFFFFFFFFFFll))
-static inline void store_records_sse2(float *f, const __m128 fields[8])
-{
-    __m128 r0 = fields[0], r1 = fields[1], r2 = fields[2], r3 = fields[3];
-    __m128 q0 = fields[4], q1 = fields[5], q2 = fields[6], q3 = fields[7];
-    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
-    _MM_TRANSPOSE4_PS(q0, q1, q2, q3);
-    _mm_storeu_ps(f, r0);
-    _mm_storeu_ps(f + 4, q0);
-    _mm_storeu_ps(f + 24, r1);
-    _mm_storeu_ps(f + 28, q1);
-    _mm_storeu_ps(f + 48, r2);
-    _mm_storeu_ps(f + 52, q2);
-    _mm_storeu_ps(f + 72, r3);
-    _mm_storeu_ps(f + 76, q3);
-}
-#include "mikk_kernel.c"
-#undef MK
-#undef MK_ATTR
-#undef MK_LANES
-#undef VF
-#undef VD
-#undef F_ADD
-#undef F_SUB
-#undef F_MUL
-#undef F_DIV
-#undef F_SQRT
-#undef F_AND
-#undef F_OR
-#undef F_ANDNOT
-#undef F_XOR
-#undef F_CMPEQ
-#undef F_CMPGT
-#undef F_CMPLT
-#undef F_SET1
-#undef F_ZERO
-#undef F_LOADU
-#undef F_STOREU
-#undef F_MOVEMASK
-#undef F_ABS_MASK
-#undef F_TO_D_LO
-#undef F_TO_D_HI
-#undef D_ADD
-#undef D_SUB
-#undef D_MUL
-#undef D_SQRT
-#undef D_AND
-#undef D_OR
-#undef D_ANDNOT
-#undef D_CMPLE
-#undef D_CMPLT
-#undef D_SET1
-#undef D_ZERO
-#undef D_STOREU
-#undef D_ABS_MASK
-#endif
-
-#if defined(TBNI_AVX2)
-#include <immintrin.h>
-#define MK(name) name##_avx2
-#define MK_ATTR __attribute__((target("avx2,fma")))
-#define MK_LANES 8
-#define VF __m256
-#define VD __m256d
-#define F_ADD _mm256_add_ps
-#define F_SUB _mm256_sub_ps
-#define F_MUL _mm256_mul_ps
-#define F_DIV _mm256_div_ps
-#define F_SQRT _mm256_sqrt_ps
-#define F_AND _mm256_and_ps
-#define F_OR _mm256_or_ps
-#define F_ANDNOT _mm256_andnot_ps
-#define F_XOR _mm256_xor_ps
-#define F_CMPEQ(a, b) _mm256_cmp_ps(a, b, _CMP_EQ_OQ)
-#define F_CMPGT(a, b) _mm256_cmp_ps(a, b, _CMP_GT_OQ)
-#define F_CMPLT(a, b) _mm256_cmp_ps(a, b, _CMP_LT_OQ)
-#define F_SET1 _mm256_set1_ps
-#define F_ZERO _mm256_setzero_ps
-#define F_LOADU _mm256_loadu_ps
-#define F_STOREU _mm256_storeu_ps
-#define F_MOVEMASK _mm256_movemask_ps
-#define F_ABS_MASK _mm256_castsi256_ps(_mm256_set1_epi32(0x7FFFFFFF))
-#define F_TO_D_LO(v) _mm256_cvtps_pd(_mm256_castps256_ps128(v))
-#define F_TO_D_HI(v) _mm256_cvtps_pd(_mm256_extractf128_ps(v, 1))
-#define D_ADD _mm256_add_pd
-#define D_SUB _mm256_sub_pd
-#define D_MUL _mm256_mul_pd
-#define D_SQRT _mm256_sqrt_pd
-#define D_AND _mm256_and_pd
-#define D_OR _mm256_or_pd
-#define D_ANDNOT _mm256_andnot_pd
-#define D_CMPLE(a, b) _mm256_cmp_pd(a, b, _CMP_LE_OQ)
-#define D_CMPLT(a, b) _mm256_cmp_pd(a, b, _CMP_LT_OQ)
-#define D_SET1 _mm256_set1_pd
-#define D_ZERO _mm256_setzero_pd
-#define D_STOREU _mm256_storeu_pd
-#define D_ABS_MASK _mm256_castsi256_pd(_mm256_set1_epi64x(0x7FFFFFFFFFFFFFFFll))
-__attribute__((target("avx2,fma"))) static inline void store_records_avx2(float *f, const __m256 r[8])
-{
-    __m256 t0 = _mm256_unpacklo_ps(r[0], r[1]), t1 = _mm256_unpackhi_ps(r[0], r[1]);
-    __m256 t2 = _mm256_unpacklo_ps(r[2], r[3]), t3 = _mm256_unpackhi_ps(r[2], r[3]);
-    __m256 t4 = _mm256_unpacklo_ps(r[4], r[5]), t5 = _mm256_unpackhi_ps(r[4], r[5]);
-    __m256 t6 = _mm256_unpacklo_ps(r[6], r[7]), t7 = _mm256_unpackhi_ps(r[6], r[7]);
-    __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
-    __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
-    __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
-    __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
-    _mm256_storeu_ps(f, _mm256_permute2f128_ps(u0, u4, 0x20));
-    _mm256_storeu_ps(f + 24, _mm256_permute2f128_ps(u1, u5, 0x20));
-    _mm256_storeu_ps(f + 48, _mm256_permute2f128_ps(u2, u6, 0x20));
-    _mm256_storeu_ps(f + 72, _mm256_permute2f128_ps(u3, u7, 0x20));
-    _mm256_storeu_ps(f + 96, _mm256_permute2f128_ps(u0, u4, 0x31));
-    _mm256_storeu_ps(f + 120, _mm256_permute2f128_ps(u1, u5, 0x31));
-    _mm256_storeu_ps(f + 144, _mm256_permute2f128_ps(u2, u6, 0x31));
-    _mm256_storeu_ps(f + 168, _mm256_permute2f128_ps(u3, u7, 0x31));
-}
-#include "mikk_kernel.c"
-#endif
-
 /* Stage 2 over every triangle, with the widest kernel `level` allows;
  * returns the union of the triangles' flags. */
-static unsigned triangle_pass(mikk_ctx *x, int level)
+static unsigned triangle_pass(mikk_ctx *x, tbni_level level)
 {
     size_t t = 0, T = x->m.triangle_count;
     unsigned seen = 0;
+    const tbni_level have = tbni_level_have(level);
 #if defined(TBNI_AVX2)
-    if ((level & TBNI_MIKK_LEVELS) >= TBNI_MIKK_BEST && tbni_have_avx2())
-        for (; t + 8 <= T; t += 8)
-            triangles_avx2(x, t);
+    if (have >= TBNI_LEVEL_AVX2)
+        t = tbni_mikk_triangles_avx2(&x->m, x->tri, x->cf, t, T);
 #endif
 #if defined(TBNI_SSE2)
-    if ((level & TBNI_MIKK_LEVELS) >= TBNI_MIKK_SSE2)
-        for (; t + 4 <= T; t += 4)
-            triangles_sse2(x, t);
+    if (have >= TBNI_LEVEL_SSE2)
+        t = tbni_mikk_triangles_sse2(&x->m, x->tri, x->cf, t, T);
 #endif
-    (void)level;
+    (void)have;
     for (; t < T; t++)
         triangle_scalar(x, t);
     for (t = 0; t < T; t++)
@@ -1722,7 +1514,7 @@ static void inherit_degenerate(mikk_ctx *x)
 }
 
 tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents, void *scratch, size_t scratch_size,
-                                   int level)
+                                   tbni_level level, bool walk)
 {
     mikk_ctx x;
     mikk_layout L;
@@ -1767,12 +1559,12 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     weld(&x);
     seen = triangle_pass(&x, level);
     build_fans(&x);
-    if (level & TBNI_MIKK_WALK)
+    if (walk)
         pair_edges_in_face_order(&x);
     else
         pair_edges(&x);
     pair_final_run(&x);
-    if ((seen & TRI_ANY) || (level & TBNI_MIKK_WALK))
+    if ((seen & TRI_ANY) || walk)
         groups_by_walk(&x);
     else
         groups_by_fan(&x);
@@ -1783,5 +1575,5 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
 
 tbn_status tbn_mikk_tangents(const tbn_mesh *mesh, float *corner_tangents, void *scratch, size_t scratch_size)
 {
-    return tbni_mikk_tangents_path(mesh, corner_tangents, scratch, scratch_size, TBNI_MIKK_BEST);
+    return tbni_mikk_tangents_path(mesh, corner_tangents, scratch, scratch_size, TBNI_LEVEL_BEST, false);
 }

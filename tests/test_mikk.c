@@ -323,13 +323,13 @@ static void expect_paths_agree(const tbn_mesh *mesh, size_t n, const char *what)
     float *a = malloc(n * 16 + 16), *b = malloc(n * 16 + 16);
     int level;
     ck_assert(scratch && a && b);
-    ASSERT_STATUS(tbni_mikk_tangents_path(mesh, a, scratch, size, TBNI_MIKK_SCALAR), TBN_OK);
-    for (level = TBNI_MIKK_SSE2; level <= TBNI_MIKK_BEST; level++) {
-        ASSERT_STATUS(tbni_mikk_tangents_path(mesh, b, scratch, size, level), TBN_OK);
+    ASSERT_STATUS(tbni_mikk_tangents_path(mesh, a, scratch, size, TBNI_LEVEL_SCALAR, false), TBN_OK);
+    for (level = TBNI_LEVEL_SSE2; level <= TBNI_LEVEL_BEST; level++) {
+        ASSERT_STATUS(tbni_mikk_tangents_path(mesh, b, scratch, size, (tbni_level)level, false), TBN_OK);
         ck_assert_msg(memcmp(a, b, n * 16) == 0, "%s: kernel level %d and scalar differ", what, level);
     }
     /* The per-fan groups against the reference's walk. */
-    ASSERT_STATUS(tbni_mikk_tangents_path(mesh, b, scratch, size, TBNI_MIKK_BEST | TBNI_MIKK_WALK), TBN_OK);
+    ASSERT_STATUS(tbni_mikk_tangents_path(mesh, b, scratch, size, TBNI_LEVEL_BEST, true), TBN_OK);
     ck_assert_msg(memcmp(a, b, n * 16) == 0, "%s: fan groups and walk differ", what);
     free(scratch);
     free(a);
