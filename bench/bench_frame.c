@@ -9,6 +9,8 @@
 #include <stdio.h>
 
 #include "frame_internal.h"
+#include "displace_internal.h"
+#include "light_internal.h"
 
 typedef struct frame_input {
     size_t count;
@@ -36,7 +38,7 @@ static void run_light_scalar_path(void *arg)
     light.point = in->light[3] != 0.0f;
     for (k = 0; k < 3; k++)
         light.xyz[k] = in->light[k];  /* the bench's directions are unit already */
-    tbni_light_to_tangent_float(&m, in->tan, &light, in->out, 0, in->count);
+    tbni_light_to_tangent_at(TBNI_LEVEL_SCALAR, &m, in->tan, &light, in->out, 0, in->count);
     bench_sink(in->out, in->count * 3 * sizeof(float));
 }
 
@@ -49,7 +51,7 @@ static void run_displace_scalar_path(void *arg)
             TBN_OK ||
         tbni_height_map_check(&in->height, TBN_WRAP_REPEAT, TBN_WRAP_REPEAT, &map) != TBN_OK)
         return;
-    tbni_displace_mesh_scalar(&m, &map, 0.1f, 0.5f, in->out, 0, in->count);
+    tbni_displace_mesh_at(TBNI_LEVEL_SCALAR, &m, &map, 0.1f, 0.5f, in->out, 0, in->count);
     bench_sink(in->out, in->count * 3 * sizeof(float));
 }
 

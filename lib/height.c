@@ -19,6 +19,7 @@
  * same order.
  */
 #include "height_internal.h"
+#include "sample.h"
 
 #include <float.h>
 
@@ -332,11 +333,6 @@ void tbn_height_options_default(tbn_height_options *options)
     options->green = TBN_GREEN_UP;
 }
 
-static bool is_height_format(tbn_format format)
-{
-    return format == TBN_FORMAT_R8 || format == TBN_FORMAT_R16 || format == TBN_FORMAT_R32F;
-}
-
 static tbn_status check_options(const tbn_height_options *options)
 {
     if ((unsigned)options->filter > (unsigned)TBN_FILTER_SOBEL5 || !tbni_wrap_valid(options->wrap_u) ||
@@ -361,11 +357,11 @@ static float slope_factor(const tbn_height_options *options, tbn_format height_f
 
 static tbn_status check_height(const tbn_image *height, const tbn_height_options *options, size_t *stride)
 {
-    tbn_status status = tbni_image_check(height, stride);
+    tbni_height_map map;
+    tbn_status status = tbni_height_map_check(height, options->wrap_u, options->wrap_v, &map);
     if (status != TBN_OK)
         return status;
-    if (!is_height_format(height->format))
-        return TBN_E_FORMAT;
+    *stride = map.row_stride;
     return check_options(options);
 }
 
@@ -393,7 +389,7 @@ tbn_status tbni_height_prepare(const tbn_image *height, const tbn_height_options
     status = tbni_image_check(normal, &dst_stride);
     if (status != TBN_OK)
         return status;
-    if (is_height_format(normal->format))
+    if (tbni_is_height_format(normal->format))
         return TBN_E_FORMAT;
     if (height->width != normal->width || height->height != normal->height)
         return TBN_E_RANGE;
@@ -461,7 +457,7 @@ tbn_status tbn_height_to_normal(const tbn_image *height, const tbn_height_option
 
 /* The reference filter at one texel: the same working-row layout and the same
  * scalar kernel as the conversion, so the slopes match its texels exactly. */
-static void texel_slopes(const tbni_height_job *job, int64_t x, int64_t y, float *bu, float *bv)
+static void texel_slopes(const tbni_height_job *job, uint32_t x, uint32_t y, float *bu, float *bv)
 {
     enum { SPAN = 2 * TBNI_HEIGHT_MAX_RADIUS + 1 };
     float p[SPAN], ds[SPAN][2];
@@ -485,20 +481,6 @@ static void texel_slopes(const tbni_height_job *job, int64_t x, int64_t y, float
     tbni_height_slopes_scalar(job->filter, d, s, 1, job->kx, job->kx, 1, bu, bv);
 }
 
-/* floor(t) as an index, t finite; far-off coordinates are pulled in to where
- * every wrap mode still gives an edge or periodic texel. */
-static int64_t floor_index(double t, double *fraction)
-{
-    const double limit = 4611686018427387904.0; /* 2^62 */
-    double f = floor(t);
-    *fraction = t - f;
-    if (f > limit)
-        f = limit;
-    if (f < -limit)
-        f = -limit;
-    return (int64_t)f;
-}
-
 tbn_status tbn_height_bump(const tbn_image *height, const tbn_height_options *options, float u, float v,
                            float *bu, float *bv)
 {
@@ -507,7 +489,7 @@ tbn_status tbn_height_bump(const tbn_image *height, const tbn_height_options *op
     size_t stride;
     tbn_status status;
     double fx, fy;
-    int64_t x, y;
+    uint32_t x[2], y[2];
     float b[2][2][2];
     int i, j;
     if (!options) {
@@ -533,16 +515,20 @@ tbn_status tbn_height_bump(const tbn_image *height, const tbn_height_options *op
     job.kx = slope_factor(options, height->format);
     job.ky = job.kx;
     job.clamp = 1;
-    /* Texel centres sit at half-integers of u * width. */
-    x = floor_index((double)u * (double)job.width - 0.5, &fx);
-    y = floor_index((double)v * (double)job.height - 0.5, &fy);
+    /* Texel centres sit at half-integers of u * width. The four texels'
+     * slopes are blended as tbn_sample_bilinear blends heights. */
+    tbni_sample_axis((double)u * (double)job.width - 0.5, job.width, job.wrap_u, &x[0], &x[1], &fx);
+    tbni_sample_axis((double)v * (double)job.height - 0.5, job.height, job.wrap_v, &y[0], &y[1], &fy);
     for (j = 0; j < 2; j++)
         for (i = 0; i < 2; i++)
-            texel_slopes(&job, x + i, y + j, &b[j][i][0], &b[j][i][1]);
+            texel_slopes(&job, x[i], y[j], &b[j][i][0], &b[j][i][1]);
     for (i = 0; i < 2; i++) {
-        double top = (double)b[0][0][i] + fx * ((double)b[0][1][i] - (double)b[0][0][i]);
-        double bottom = (double)b[1][0][i] + fx * ((double)b[1][1][i] - (double)b[1][0][i]);
-        b[0][0][i] = (float)(top + fy * (bottom - top));
+        double tap[4];
+        tap[0] = (double)b[0][0][i];
+        tap[1] = (double)b[0][1][i];
+        tap[2] = (double)b[1][0][i];
+        tap[3] = (double)b[1][1][i];
+        b[0][0][i] = (float)tbni_sample_blend(tap, fx, fy);
     }
     tbni_putf(bu, &b[0][0][0], 1);
     tbni_putf(bv, &b[0][0][1], 1);

@@ -51,6 +51,7 @@
 #include "tbn.h"
 
 #include "simd.h"
+#include "vec.h"
 
 /* ---- CPU features (lib/cpu.c) ---- */
 
@@ -161,20 +162,13 @@ typedef struct tbni_mesh {
  * Reads every index once. */
 tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out);
 
+/* The check of the functions that ignore indices: every attribute in needs
+ * over vertex_count vertices, and no index at all (any vertex count). */
+tbn_status tbni_mesh_check_vertices(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out);
+
 static inline size_t tbni_corner_vertex(const tbni_mesh *m, size_t corner)
 {
     return m->indices ? (size_t)tbni_index(m->indices, corner) : corner;
-}
-
-/* a x b in double; out may alias a or b. */
-static inline void tbni_cross3d(const double a[3], const double b[3], double out[3])
-{
-    double x = a[1] * b[2] - a[2] * b[1];
-    double y = a[2] * b[0] - a[0] * b[2];
-    double z = a[0] * b[1] - a[1] * b[0];
-    out[0] = x;
-    out[1] = y;
-    out[2] = z;
 }
 
 /* ---- Images ---- */

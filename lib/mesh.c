@@ -74,3 +74,23 @@ tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
     *out = m;
     return TBN_OK;
 }
+
+static const uint32_t no_indices[1] = { 0 };
+
+tbn_status tbni_mesh_check_vertices(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
+{
+    tbn_mesh vertices_only;
+    if (!mesh)
+        return TBN_E_NULL;
+    /* An indexed mesh with no triangles: tbni_mesh_check then validates every
+     * attribute over vertex_count and reads no index, whatever the caller's
+     * indices and index_count hold, and accepts any vertex count. */
+    tbn_status status;
+    vertices_only = *mesh;
+    vertices_only.indices = no_indices;
+    vertices_only.index_count = 0;
+    status = tbni_mesh_check(&vertices_only, needs, out);
+    if (status == TBN_OK)
+        out->indices = NULL; /* nothing may read no_indices */
+    return status;
+}

@@ -134,11 +134,6 @@ static inline bool vnot_zero(const float v[3])
     return not_zero(v[0]) || not_zero(v[1]) || not_zero(v[2]);
 }
 
-static inline float dot3(const float a[3], const float b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 static inline bool eq3(const float a[3], const float b[3])
 {
     return a[0] == b[0] && a[1] == b[1] && a[2] == b[2];
@@ -148,7 +143,7 @@ static inline bool eq3(const float a[3], const float b[3])
 static inline void normalize_if_nonzero(float v[3])
 {
     if (vnot_zero(v)) {
-        float k = 1.0f / sqrtf(dot3(v, v));
+        float k = 1.0f / sqrtf(tbni_dot3f(v, v));
         v[0] = k * v[0];
         v[1] = k * v[1];
         v[2] = k * v[2];
@@ -158,7 +153,7 @@ static inline void normalize_if_nonzero(float v[3])
 /* v - (n . v) n: the projection onto the normal's plane. */
 static inline void project(const float n[3], const float v[3], float out[3])
 {
-    float d = dot3(n, v);
+    float d = tbni_dot3f(n, v);
     out[0] = v[0] - d * n[0];
     out[1] = v[1] - d * n[1];
     out[2] = v[2] - d * n[2];
@@ -394,7 +389,7 @@ static void triangle_scalar(mikk_ctx *x, size_t t)
     flags = TRI_ANY | (area > 0 ? TRI_PRESERVING : 0u);
     if (not_zero(area)) {
         float abs_area = fabsf(area);
-        float len_s = sqrtf(dot3(os, os)), len_t = sqrtf(dot3(ot, ot));
+        float len_s = sqrtf(tbni_dot3f(os, os)), len_t = sqrtf(tbni_dot3f(ot, ot));
         float sign = (flags & TRI_PRESERVING) ? 1.0f : -1.0f;
         if (not_zero(len_s)) {
             float k_s = sign / len_s;
@@ -423,7 +418,7 @@ static void triangle_scalar(mikk_ctx *x, size_t t)
         }
         project_normalize(n, e1, v1);
         project_normalize(n, e2, v2);
-        cosine = dot3(v1, v2);
+        cosine = tbni_dot3f(v1, v2);
         cosine = cosine > 1.0f ? 1.0f : (cosine < -1.0f ? -1.0f : cosine);
         f[6] = tbni_mikk_acos(cosine);
         f[7] = (flags & TRI_ANY) ? 1.0f : 0.0f;
@@ -1061,14 +1056,14 @@ static bool compatible(const float *a, const float *b)
     memcpy(tb, b + 3, sizeof tb);
     normalize_if_nonzero(ta);
     normalize_if_nonzero(tb);
-    return dot3(a, b) > MIKK_THRESHOLD_COS && dot3(ta, tb) > MIKK_THRESHOLD_COS;
+    return tbni_dot3f(a, b) > MIKK_THRESHOLD_COS && tbni_dot3f(ta, tb) > MIKK_THRESHOLD_COS;
 }
 
 /* Whether u and v (not normalised) are less than 89.4 degrees apart. */
 static inline bool within_89_degrees(const float u[3], const float v[3])
 {
-    float d = dot3(u, v);
-    return d > 0.0f && d * d > 1e-4f * (dot3(u, u) * dot3(v, v));
+    float d = tbni_dot3f(u, v);
+    return d > 0.0f && d * d > 1e-4f * (tbni_dot3f(u, u) * tbni_dot3f(v, v));
 }
 
 /* Normalises a sum of weighted derivatives; (1, 0, 0) if it is not finite,
@@ -1130,7 +1125,7 @@ static inline uint32_t split_slot(uint32_t cell, uint32_t mask)
 
 static inline bool near_unit(const float v[3])
 {
-    float d = dot3(v, v);
+    float d = tbni_dot3f(v, v);
     return d > 1.0f - SPLIT_UNIT_SLACK && d < 1.0f + SPLIT_UNIT_SLACK;
 }
 
@@ -1268,7 +1263,7 @@ static void evaluate_group(mikk_ctx *x, bool preserving, size_t k)
         acc[2] = acc[2] + d[6] * d[2];
         if (!ref)
             ref = d;
-        else if (!(dot3(ref, d) > 0.01f && within_89_degrees(ref + 3, d + 3)))
+        else if (!(tbni_dot3f(ref, d) > 0.01f && within_89_degrees(ref + 3, d + 3)))
             surely_unsplit = false;
     }
     finish_tangent(acc);
@@ -1455,7 +1450,7 @@ static void groups_by_fan(mikk_ctx *x)
                 acc[r][0] = acc[r][1] = acc[r][2] = 0.0f;
                 ref[r] = d;
                 unsplit[r] = 1;
-            } else if (!(dot3(ref[r], d) > 0.01f && within_89_degrees(ref[r] + 3, d + 3))) {
+            } else if (!(tbni_dot3f(ref[r], d) > 0.01f && within_89_degrees(ref[r] + 3, d + 3))) {
                 unsplit[r] = 0;
             }
             acc[r][0] = acc[r][0] + d[6] * d[0];

@@ -54,6 +54,13 @@ tbni_level tbni_level_have(tbni_level at_most);
 /* The name of a level, for reports and test messages. */
 const char *tbni_level_name(tbni_level level);
 
+/* Kernels that leave single lanes to the scalar reference (inputs outside
+ * the range where their arithmetic is exact enough) write the lanes they can,
+ * leave the others untouched and list their indices in the caller's array of
+ * this many entries, stopping before it could overflow; the caller runs the
+ * reference on the list. No kernel calls back into its module. */
+#define TBNI_REDO_CAPACITY 64
+
 /* Orders the non-temporal stores a kernel made before the caller goes on
  * (sfence on x86; nothing elsewhere). */
 void tbni_store_fence(void);

@@ -88,6 +88,60 @@ typedef __m256d vd;
 #define F_TO_D_LO(v) _mm256_cvtps_pd(_mm256_castps256_ps128(v))
 #define F_TO_D_HI(v) _mm256_cvtps_pd(_mm256_extractf128_ps((v), 1))
 
+#define D_CMPGE(a, b) _mm256_cmp_pd((a), (b), _CMP_GE_OQ)
+#define D_MOVEMASK _mm256_movemask_pd
+#define I_TO_D_LO(v) _mm256_cvtepi32_pd(_mm256_castsi256_si128(v))
+#define I_TO_D_HI(v) _mm256_cvtepi32_pd(_mm256_extracti128_si256((v), 1))
+#define I_MULLO _mm256_mullo_epi32
+#define I_MIN _mm256_min_epi32
+#define I_SRLV _mm256_srlv_epi32
+
+KFN vi v_d_cvtt_i(vd lo, vd hi)
+{
+    return _mm256_set_m128i(_mm256_cvttpd_epi32(hi), _mm256_cvttpd_epi32(lo));
+}
+
+KFN vf v_d_to_f(vd lo, vd hi)
+{
+    return _mm256_set_m128(_mm256_cvtpd_ps(hi), _mm256_cvtpd_ps(lo));
+}
+
+KFN vf v_gather_f32(const void *base, vi byte_offsets)
+{
+    return _mm256_i32gather_ps((const float *)base, byte_offsets, 1);
+}
+
+KFN vi v_gather_i32(const void *base, vi byte_offsets)
+{
+    return _mm256_i32gather_epi32((const int *)base, byte_offsets, 1);
+}
+
+KFN void v_load2_strided(const unsigned char *base, size_t stride, vf *u, vf *v)
+{
+    const float *f = (const float *)(const void *)base;
+    if (stride == 8) {
+        vf a = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(f)), _mm_loadu_ps(f + 8), 1);
+        vf b = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(f + 4)), _mm_loadu_ps(f + 12), 1);
+        *u = _mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+        *v = _mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1));
+    } else if (stride <= INT32_MAX / W) {
+        __m256i offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32((int)stride));
+        *u = _mm256_i32gather_ps(f, offsets, 1);
+        *v = _mm256_i32gather_ps(f + 1, offsets, 1);
+    } else {
+        float t[2][W];
+        int j;
+        for (j = 0; j < W; j++) {
+            float p[2];
+            memcpy(p, base + (size_t)j * stride, sizeof p);
+            t[0][j] = p[0];
+            t[1][j] = p[1];
+        }
+        *u = _mm256_loadu_ps(t[0]);
+        *v = _mm256_loadu_ps(t[1]);
+    }
+}
+
 KFN vf F_RSQRT_NR(vf a)
 {
     vf r = _mm256_rsqrt_ps(a);

@@ -92,6 +92,92 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define F_TO_D_LO(v) _mm_cvtps_pd(v)
 #define F_TO_D_HI(v) _mm_cvtps_pd(_mm_movehl_ps((v), (v)))
 
+#define D_CMPGE _mm_cmpge_pd
+#define D_MOVEMASK _mm_movemask_pd
+
+/* Lanes 0 .. W/2 - 1 and W/2 .. W - 1 of an integer vector as doubles. */
+#define I_TO_D_LO(v) _mm_cvtepi32_pd(v)
+#define I_TO_D_HI(v) _mm_cvtepi32_pd(_mm_shuffle_epi32((v), _MM_SHUFFLE(3, 2, 3, 2)))
+
+/* Two double vectors (lanes 0 .. W/2 - 1, then the rest) truncated to one
+ * integer vector, or rounded to one float vector. */
+KFN vi v_d_cvtt_i(vd lo, vd hi)
+{
+    return _mm_unpacklo_epi64(_mm_cvttpd_epi32(lo), _mm_cvttpd_epi32(hi));
+}
+
+KFN vf v_d_to_f(vd lo, vd hi)
+{
+    return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi));
+}
+
+/* SSE2 has no 32-bit multiply, min or variable shift: from the 64-bit
+ * multiply, a compare, and lane by lane. */
+KFN vi I_MULLO(vi a, vi b)
+{
+    vi even = _mm_mul_epu32(a, b);
+    vi odd = _mm_mul_epu32(_mm_srli_si128(a, 4), _mm_srli_si128(b, 4));
+    return _mm_unpacklo_epi32(_mm_shuffle_epi32(even, _MM_SHUFFLE(0, 0, 2, 0)),
+                              _mm_shuffle_epi32(odd, _MM_SHUFFLE(0, 0, 2, 0)));
+}
+
+KFN vi I_MIN(vi a, vi b)
+{
+    vi a_greater = _mm_cmpgt_epi32(a, b);
+    return _mm_or_si128(_mm_and_si128(a_greater, b), _mm_andnot_si128(a_greater, a));
+}
+
+/* Each lane shifted right by its own count (0 to 31). */
+KFN vi I_SRLV(vi a, vi counts)
+{
+    uint32_t v[W], c[W];
+    int j;
+    _mm_storeu_si128((__m128i *)(void *)v, a);
+    _mm_storeu_si128((__m128i *)(void *)c, counts);
+    for (j = 0; j < W; j++)
+        v[j] >>= c[j];
+    return _mm_loadu_si128((const __m128i *)(const void *)v);
+}
+
+/* The 32-bit words at base + byte_offsets (each non-negative), lane by lane. */
+KFN vf v_gather_f32(const void *base, vi byte_offsets)
+{
+    int32_t o[W];
+    float v[W];
+    int j;
+    _mm_storeu_si128((__m128i *)(void *)o, byte_offsets);
+    for (j = 0; j < W; j++)
+        memcpy(&v[j], (const unsigned char *)base + o[j], sizeof v[j]);
+    return _mm_loadu_ps(v);
+}
+
+KFN vi v_gather_i32(const void *base, vi byte_offsets)
+{
+    return _mm_castps_si128(v_gather_f32(base, byte_offsets));
+}
+
+/* W pairs (u, v) stride bytes apart (8 = packed) to one vector each. */
+KFN void v_load2_strided(const unsigned char *base, size_t stride, vf *u, vf *v)
+{
+    if (stride == 8) {
+        const float *f = (const float *)(const void *)base;
+        vf a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 4);
+        *u = _mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+        *v = _mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1));
+    } else {
+        float t[2][W];
+        int j;
+        for (j = 0; j < W; j++) {
+            float p[2];
+            memcpy(p, base + (size_t)j * stride, sizeof p);
+            t[0][j] = p[0];
+            t[1][j] = p[1];
+        }
+        *u = _mm_loadu_ps(t[0]);
+        *v = _mm_loadu_ps(t[1]);
+    }
+}
+
 /* SSE2 has no 32-bit integer abs, sign or max: shifts and masks. */
 KFN vi I_ABS(vi v)
 {

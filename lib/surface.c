@@ -64,11 +64,6 @@ tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool s
     return TBN_OK;
 }
 
-static inline double dot_d(const double a[3], const double b[3])
-{
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-
 static inline void widen(const float *v, double *out, int n)
 {
     int k;
@@ -210,8 +205,8 @@ static inline bool frame_invertible(const float frame[9], double bn[3], double *
     widen(frame + 3, b, 3);
     widen(frame + 6, n, 3);
     tbni_cross3d(b, n, bn);
-    d = dot_d(t, bn);
-    scale = dot_d(t, t) * dot_d(b, b) * dot_d(n, n);
+    d = tbni_dot3d(t, bn);
+    scale = tbni_dot3d(t, t) * tbni_dot3d(b, b) * tbni_dot3d(n, n);
     *det = d;
     return d * d > 0x1p-40 * scale && isfinite(d);
 }
@@ -357,7 +352,7 @@ static inline void write_texel(unsigned char *px, tbn_format f, const float v[3]
  * tbni_normalize_d (which scales first) elsewhere. */
 static inline bool normalize_fast(double v[3])
 {
-    double l2 = dot_d(v, v);
+    double l2 = tbni_dot3d(v, v);
     if (l2 > 1e-280 && l2 < 1e280) {
         double inv = 1.0 / sqrt(l2);
         v[0] *= inv;
@@ -393,9 +388,9 @@ static inline void solve_frame(const float frame[9], const double bn[3], double 
     widen(frame + 6, nn, 3);
     tbni_cross3d(nn, t, c2);
     tbni_cross3d(t, b, c3);
-    v[0] = sign * dot_d(n, bn);
-    v[1] = sign * dot_d(n, c2);
-    v[2] = sign * dot_d(n, c3);
+    v[0] = sign * tbni_dot3d(n, bn);
+    v[1] = sign * tbni_dot3d(n, c2);
+    v[2] = sign * tbni_dot3d(n, c3);
     narrow_or_z(v, out);
 }
 

@@ -57,11 +57,6 @@ static inline void add_contribution(float *acc, size_t vertex, const float t[3],
     sum[6] += b[2];
 }
 
-static inline double length3d(const double v[3])
-{
-    return sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-}
-
 /* Corner angle between edges e1 and e2; atan2 of |e1 x e2| and e1 . e2 keeps
  * full precision at angles near 0 and pi, where acos of a cosine does not.
  * Zero-length edges give 0. */
@@ -71,7 +66,7 @@ static double corner_angle(const double e1[3], const double e2[3])
     c[0] = e1[1] * e2[2] - e1[2] * e2[1];
     c[1] = e1[2] * e2[0] - e1[0] * e2[2];
     c[2] = e1[0] * e2[1] - e1[1] * e2[0];
-    return atan2(length3d(c), e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]);
+    return atan2(tbni_length3d(c), e1[0] * e2[0] + e1[1] * e2[1] + e1[2] * e2[2]);
 }
 
 /* Unit T and B of a solved triangle scaled by weight, rounded to float. */
@@ -113,8 +108,8 @@ void tbni_vertex_accumulate_scalar(const tbni_mesh *mesh, tbn_weighting weightin
                 td[k] = (double)t[k];
                 bd[k] = (double)b[k];
             }
-            t_len = length3d(td);
-            b_len = length3d(bd);
+            t_len = tbni_length3d(td);
+            b_len = tbni_length3d(bd);
         }
         if (!(t_len > 0.0) || !(b_len > 0.0))
             continue;
@@ -131,7 +126,7 @@ void tbni_vertex_accumulate_scalar(const tbni_mesh *mesh, tbn_weighting weightin
             cross[0] = q[0][1] * e2[2] - q[0][2] * e2[1];
             cross[1] = q[0][2] * e2[0] - q[0][0] * e2[2];
             cross[2] = q[0][0] * e2[1] - q[0][1] * e2[0];
-            area = 0.5 * length3d(cross);
+            area = 0.5 * tbni_length3d(cross);
             weighted_directions(t, b, t_len, b_len, area, wt, wb);
             for (c = 0; c < 3; c++)
                 add_contribution(acc, v[c], wt, wb);
@@ -202,15 +197,10 @@ static inline void scale3(float v[3], float s)
     v[2] *= s;
 }
 
-static inline float dot3(const float a[3], const float b[3])
-{
-    return (a[0] * b[0] + a[1] * b[1]) + a[2] * b[2];
-}
-
 /* The kernels below repeat these operations in this order, lane by lane. */
 static void finish_vertex(const float sums[8], const float normal[3], float *tangent)
 {
-    float out[4], n[3], t[3], b[3], p[3], cross[3], inv, d, pp, tt, test, s, a, fb;
+    float out[4], n[3], t[3], b[3], p[3], cross[3], inv, d, pp, tt, test;
     uint32_t nbits, tbits, bbits;
     bool t_ok, b_ok;
 
@@ -223,7 +213,7 @@ static void finish_vertex(const float sums[8], const float normal[3], float *tan
     } else {
         scale3(n, rescale_factor(nbits));
     }
-    inv = 1.0f / sqrtf(dot3(n, n));
+    inv = 1.0f / sqrtf(tbni_dot3f(n, n));
     scale3(n, inv);
 
     memcpy(t, sums, sizeof t);
@@ -233,12 +223,12 @@ static void finish_vertex(const float sums[8], const float normal[3], float *tan
     scale3(t, rescale_factor(tbits));
     scale3(b, rescale_factor(bbits));
 
-    d = dot3(n, t);
+    d = tbni_dot3f(n, t);
     p[0] = t[0] - n[0] * d;
     p[1] = t[1] - n[1] * d;
     p[2] = t[2] - n[2] * d;
-    pp = dot3(p, p);
-    tt = dot3(t, t);
+    pp = tbni_dot3f(p, p);
+    tt = tbni_dot3f(t, t);
     t_ok = tbits < EXP_MASK && pp > 0x1p-40f * tt;
     b_ok = bbits < EXP_MASK;
 
@@ -247,7 +237,7 @@ static void finish_vertex(const float sums[8], const float normal[3], float *tan
         cross[0] = n[1] * t[2] - n[2] * t[1];
         cross[1] = n[2] * t[0] - n[0] * t[2];
         cross[2] = n[0] * t[1] - n[1] * t[0];
-        test = dot3(cross, b);
+        test = tbni_dot3f(cross, b);
         out[0] = p[0] * inv;
         out[1] = p[1] * inv;
         out[2] = p[2] * inv;
@@ -255,13 +245,7 @@ static void finish_vertex(const float sums[8], const float normal[3], float *tan
         tbni_putf(tangent, out, 4);
         return;
     }
-    /* The first basis vector of Duff et al. 2017 (their revised, branch-free form). */
-    s = (float_bits(n[2]) & 0x80000000u) ? -1.0f : 1.0f;
-    a = -1.0f / (s + n[2]);
-    fb = n[0] * n[1] * a;
-    out[0] = 1.0f + s * (n[0] * n[0]) * a;
-    out[1] = s * fb;
-    out[2] = -s * n[0];
+    tbni_duff_tangent_f(n, out);
     out[3] = 1.0f;
     tbni_putf(tangent, out, 4);
 }
