@@ -1,16 +1,10 @@
 /*
- * Tangent frames, the TBN transform of light and view vectors, and bump
- * perturbation.
- *
- * - The frame is Gram-Schmidt orthonormalisation of the tangent against the
- *   normal, with the bitangent rebuilt as B = w (N x T) (the convention of
- *   MikkTSpace and glTF). A tangent with no usable direction is replaced by the
- *   branchless orthonormal basis of Duff, Burgess, Christensen, Hery, Kensler,
- *   Liani and Villemin, "Building an Orthonormal Basis, Revisited", JCGT 6(1),
- *   2017, which removes the loss of precision of Frisvad's 2012 method near
- *   n = -z.
- * - Bump mapping follows J. F. Blinn, "Simulation of Wrinkled Surfaces",
- *   SIGGRAPH 1978: N' = N + D with D = (Fu (N x Pv) - Fv (N x Pu)) / |N|.
+ * Tangent frames and the TBN transform of vectors into tangent space and
+ * back. The frame is Gram-Schmidt orthonormalisation of the tangent against
+ * the normal, with the bitangent rebuilt as B = w (N x T) (the convention of
+ * MikkTSpace and glTF). A tangent with no usable direction is replaced by
+ * Duff et al.'s orthonormal basis (lib/vec.h), which removes the loss of
+ * precision of Frisvad's 2012 method near n = -z.
  */
 #include "frame_internal.h"
 
@@ -94,59 +88,4 @@ void tbn_from_tangent(const float frame[9], const float v[3], float out[3])
     o[1] = f[1] * a[0] + f[4] * a[1] + f[7] * a[2];
     o[2] = f[2] * a[0] + f[5] * a[1] + f[8] * a[2];
     tbni_putf(out, o, 3);
-}
-
-/* The fallbacks of the bump functions: the perturbed vector, else base, else +Z. */
-static void normalize_or(double v[3], double base[3], float *out)
-{
-    static const float up[3] = { 0.0f, 0.0f, 1.0f };
-    float o[3];
-    if (tbni_normalize_d(v)) {
-        tbni_narrow3(v, o);
-        tbni_putf(out, o, 3);
-    } else if (tbni_normalize_d(base)) {
-        tbni_narrow3(base, o);
-        tbni_putf(out, o, 3);
-    } else {
-        tbni_putf(out, up, 3);
-    }
-}
-
-void tbn_bump_perturb(const float n[3], const float t[3], const float b[3], float bu, float bv, float out[3])
-{
-    float nf[3], tf[3], bf[3];
-    double nd[3], v[3];
-    int k;
-    tbni_getf(nf, n, 3);
-    tbni_getf(tf, t, 3);
-    tbni_getf(bf, b, 3);
-    tbni_widen3(nf, nd);
-    for (k = 0; k < 3; k++)
-        v[k] = nd[k] + (double)bu * (double)tf[k] + (double)bv * (double)bf[k];
-    normalize_or(v, nd, out);
-}
-
-void tbn_bump_blinn(const float pu[3], const float pv[3], float fu, float fv, float out[3])
-{
-    static const float up[3] = { 0.0f, 0.0f, 1.0f };
-    float puf[3], pvf[3];
-    double u[3], v[3], n[3], n_len, n_x_pv[3], n_x_pu[3], perturbed[3];
-    int k;
-    tbni_getf(puf, pu, 3);
-    tbni_getf(pvf, pv, 3);
-    tbni_widen3(puf, u);
-    tbni_widen3(pvf, v);
-    tbni_cross3d(u, v, n);
-    n_len = sqrt(tbni_dot3d(n, n));
-    /* Squares of finite floats' products stay finite in double, so a zero or
-     * non-finite n_len means a degenerate or non-finite surface. */
-    if (!(n_len > 0.0) || !isfinite(n_len)) {
-        tbni_putf(out, up, 3);
-        return;
-    }
-    tbni_cross3d(n, v, n_x_pv);
-    tbni_cross3d(n, u, n_x_pu);
-    for (k = 0; k < 3; k++)
-        perturbed[k] = n[k] + ((double)fu * n_x_pv[k] - (double)fv * n_x_pu[k]) / n_len;
-    normalize_or(perturbed, n, out);
 }

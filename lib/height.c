@@ -373,34 +373,16 @@ static bool spans_overlap(const tbn_image *a, size_t a_stride, const tbn_image *
     return a0 < b0 + b_span && b0 < a0 + a_span;
 }
 
-tbn_status tbni_height_prepare(const tbn_image *height, const tbn_height_options *options,
-                               const tbn_image *normal, tbni_height_job *job)
+tbn_status tbni_height_source(const tbn_image *height, const tbn_height_options *options, tbni_height_job *job)
 {
-    tbn_height_options defaults;
-    size_t src_stride, dst_stride;
-    tbn_status status;
-    if (!options) {
-        tbn_height_options_default(&defaults);
-        options = &defaults;
-    }
-    status = check_height(height, options, &src_stride);
+    size_t src_stride;
+    tbn_status status = check_height(height, options, &src_stride);
     if (status != TBN_OK)
         return status;
-    status = tbni_image_check(normal, &dst_stride);
-    if (status != TBN_OK)
-        return status;
-    if (tbni_is_height_format(normal->format))
-        return TBN_E_FORMAT;
-    if (height->width != normal->width || height->height != normal->height)
-        return TBN_E_RANGE;
-    if (spans_overlap(height, src_stride, normal, dst_stride))
-        return TBN_E_RANGE;
+    memset(job, 0, sizeof *job);
     job->src = (const unsigned char *)height->pixels;
     job->src_stride = src_stride;
     job->src_format = height->format;
-    job->dst = (unsigned char *)normal->pixels;
-    job->dst_stride = dst_stride;
-    job->dst_format = normal->format;
     job->width = height->width;
     job->height = height->height;
     job->filter = options->filter;
@@ -410,7 +392,37 @@ tbn_status tbni_height_prepare(const tbn_image *height, const tbn_height_options
     job->ky = options->green == TBN_GREEN_DOWN ? job->kx : -job->kx;
     /* Integer sums stay below 2^22, so with |k| <= 2^30 no slope nears 2^60. */
     job->clamp = height->format == TBN_FORMAT_R32F || fabsf(job->kx) > 1073741824.0f;
-    job->stream = (size_t)normal->height * dst_stride >= TBNI_HEIGHT_STREAM_BYTES;
+    return TBN_OK;
+}
+
+tbn_status tbni_height_prepare(const tbn_image *height, const tbn_height_options *options,
+                               const tbn_image *normal, tbni_height_job *job)
+{
+    tbn_height_options defaults;
+    tbni_height_job j;
+    size_t dst_stride;
+    tbn_status status;
+    if (!options) {
+        tbn_height_options_default(&defaults);
+        options = &defaults;
+    }
+    status = tbni_height_source(height, options, &j);
+    if (status != TBN_OK)
+        return status;
+    status = tbni_image_check(normal, &dst_stride);
+    if (status != TBN_OK)
+        return status;
+    if (tbni_is_height_format(normal->format))
+        return TBN_E_FORMAT;
+    if (height->width != normal->width || height->height != normal->height)
+        return TBN_E_RANGE;
+    if (spans_overlap(height, j.src_stride, normal, dst_stride))
+        return TBN_E_RANGE;
+    j.dst = (unsigned char *)normal->pixels;
+    j.dst_stride = dst_stride;
+    j.dst_format = normal->format;
+    j.stream = (size_t)normal->height * dst_stride >= TBNI_HEIGHT_STREAM_BYTES;
+    *job = j;
     return TBN_OK;
 }
 
@@ -450,87 +462,5 @@ tbn_status tbn_height_to_normal(const tbn_image *height, const tbn_height_option
     if (status != TBN_OK)
         return status;
     tbni_height_run(&job, tbni_height_kernels_at(TBNI_LEVEL_BEST), 0, job.height);
-    return TBN_OK;
-}
-
-/* ---- Bump slopes ---- */
-
-/* The reference filter at one texel: the same working-row layout and the same
- * scalar kernel as the conversion, so the slopes match its texels exactly. */
-static void texel_slopes(const tbni_height_job *job, uint32_t x, uint32_t y, float *bu, float *bv)
-{
-    enum { SPAN = 2 * TBNI_HEIGHT_MAX_RADIUS + 1 };
-    float p[SPAN], ds[SPAN][2];
-    const float *d[SPAN], *s[SPAN];
-    unsigned radius = tbni_height_radius(job->filter), k, c;
-    uint32_t col = tbni_wrap_index(x, job->width, job->wrap_u);
-    uint32_t row_index = tbni_wrap_index(y, job->height, job->wrap_v);
-    for (k = 0; k < 2 * radius + 1; k++) {
-        int64_t src_y = (int64_t)row_index - (int64_t)radius + (int64_t)k;
-        const unsigned char *row =
-            job->src + (size_t)tbni_wrap_index(src_y, job->height, job->wrap_v) * job->src_stride;
-        for (c = 0; c < 2 * radius + 1; c++) {
-            int64_t src_x = (int64_t)col - (int64_t)radius + (int64_t)c;
-            tbni_height_load_scalar(job->src_format, row, tbni_wrap_index(src_x, job->width, job->wrap_u), 1,
-                                    &p[c]);
-        }
-        tbni_height_rowprep_scalar(job->filter, p + radius, 1, &ds[k][0], &ds[k][1]);
-        d[k] = &ds[k][0];
-        s[k] = &ds[k][1];
-    }
-    tbni_height_slopes_scalar(job->filter, d, s, 1, job->kx, job->kx, 1, bu, bv);
-}
-
-tbn_status tbn_height_bump(const tbn_image *height, const tbn_height_options *options, float u, float v,
-                           float *bu, float *bv)
-{
-    tbn_height_options defaults;
-    tbni_height_job job;
-    size_t stride;
-    tbn_status status;
-    double fx, fy;
-    uint32_t x[2], y[2];
-    float b[2][2][2];
-    int i, j;
-    if (!options) {
-        tbn_height_options_default(&defaults);
-        options = &defaults;
-    }
-    if (!bu || !bv)
-        return TBN_E_NULL;
-    status = check_height(height, options, &stride);
-    if (status != TBN_OK)
-        return status;
-    if (!isfinite(u) || !isfinite(v))
-        return TBN_E_RANGE;
-    memset(&job, 0, sizeof job);
-    job.src = (const unsigned char *)height->pixels;
-    job.src_stride = stride;
-    job.src_format = height->format;
-    job.width = height->width;
-    job.height = height->height;
-    job.filter = options->filter;
-    job.wrap_u = options->wrap_u;
-    job.wrap_v = options->wrap_v;
-    job.kx = slope_factor(options, height->format);
-    job.ky = job.kx;
-    job.clamp = 1;
-    /* Texel centres sit at half-integers of u * width. The four texels'
-     * slopes are blended as tbn_sample_bilinear blends heights. */
-    tbni_sample_axis((double)u * (double)job.width - 0.5, job.width, job.wrap_u, &x[0], &x[1], &fx);
-    tbni_sample_axis((double)v * (double)job.height - 0.5, job.height, job.wrap_v, &y[0], &y[1], &fy);
-    for (j = 0; j < 2; j++)
-        for (i = 0; i < 2; i++)
-            texel_slopes(&job, x[i], y[j], &b[j][i][0], &b[j][i][1]);
-    for (i = 0; i < 2; i++) {
-        double tap[4];
-        tap[0] = (double)b[0][0][i];
-        tap[1] = (double)b[0][1][i];
-        tap[2] = (double)b[1][0][i];
-        tap[3] = (double)b[1][1][i];
-        b[0][0][i] = (float)tbni_sample_blend(tap, fx, fy);
-    }
-    tbni_putf(bu, &b[0][0][0], 1);
-    tbni_putf(bv, &b[0][0][1], 1);
     return TBN_OK;
 }

@@ -96,6 +96,10 @@ extern const tbni_height_kernels tbni_height_avx512;
  * build and CPU have. */
 const tbni_height_kernels *tbni_height_kernels_at(tbni_level level);
 
+/* The height map and options of a conversion or a bump lookup, checked, into
+ * the source half of a job (the rest zeroed). options must not be NULL. */
+tbn_status tbni_height_source(const tbn_image *height, const tbn_height_options *options, tbni_height_job *job);
+
 /* Everything tbn_height_to_normal checks, then the job it runs (rows aside). */
 tbn_status tbni_height_prepare(const tbn_image *height, const tbn_height_options *options,
                                const tbn_image *normal, tbni_height_job *job);
