@@ -267,6 +267,85 @@ KFN vf v_finite_or_zero(vf h)
     return _mm256_and_ps(_mm256_cmp_ps(_mm256_sub_ps(h, h), _mm256_setzero_ps(), _CMP_EQ_OQ), h);
 }
 
+/* ---- xyz triples in double, one triple a value ---- */
+
+typedef __m256d v3d;
+
+KFN v3d v3d_load_f(const unsigned char *p)
+{
+    return _mm256_cvtps_pd(_mm_loadu_ps((const float *)(const void *)p));
+}
+
+KFN v3d v3d_load_f_exact(const unsigned char *p)
+{
+    __m128 xy = _mm_castsi128_ps(_mm_loadl_epi64((const __m128i *)(const void *)p));
+    float z;
+    memcpy(&z, p + 8, sizeof z);
+    return _mm256_cvtps_pd(_mm_insert_ps(xy, _mm_set_ss(z), 0x20));
+}
+
+#define v3d_sub _mm256_sub_pd
+#define v3d_mul _mm256_mul_pd
+#define v3d_set1 _mm256_set1_pd
+
+KFN int v3d_both_within(v3d a, v3d b, double limit)
+{
+    const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
+    __m256d m = _mm256_max_pd(_mm256_and_pd(a, abs_mask), _mm256_and_pd(b, abs_mask));
+    return (_mm256_movemask_pd(_mm256_cmp_pd(m, _mm256_set1_pd(limit), _CMP_LE_OQ)) & 7) == 7;
+}
+
+/* Both triples rounded to float in one register: (a.xyz 0 | b.xyz 0). */
+KFN vf v3d_to_f8(v3d a, v3d b)
+{
+    const vf keep = _mm256_castsi256_ps(_mm256_setr_epi32(-1, -1, -1, 0, -1, -1, -1, 0));
+    return _mm256_and_ps(_mm256_insertf128_ps(_mm256_castps128_ps256(_mm256_cvtpd_ps(a)), _mm256_cvtpd_ps(b), 1),
+                         keep);
+}
+
+#define I_MAXU _mm256_max_epu32
+#define I_MINU _mm256_min_epu32
+
+/* Transposes the 4 x 4 blocks in each 128-bit half. */
+KFN void v_transpose_halves(vf r0, vf r1, vf r2, vf r3, vf *c0, vf *c1, vf *c2, vf *c3)
+{
+    vf t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+    vf t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+    *c0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+    *c1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+    *c2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+    *c3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+KFN void v_load8_fields(const float *p, vf f[8])
+{
+    vf a0, a1, a2, a3, b0, b1, b2, b3;
+    v_transpose_halves(_mm256_loadu_ps(p), _mm256_loadu_ps(p + 8), _mm256_loadu_ps(p + 16), _mm256_loadu_ps(p + 24),
+                       &a0, &a1, &a2, &a3); /* field k of records 0-3 | field k + 4 of records 0-3 */
+    v_transpose_halves(_mm256_loadu_ps(p + 32), _mm256_loadu_ps(p + 40), _mm256_loadu_ps(p + 48),
+                       _mm256_loadu_ps(p + 56), &b0, &b1, &b2, &b3);
+    f[0] = _mm256_permute2f128_ps(a0, b0, 0x20);
+    f[4] = _mm256_permute2f128_ps(a0, b0, 0x31);
+    f[1] = _mm256_permute2f128_ps(a1, b1, 0x20);
+    f[5] = _mm256_permute2f128_ps(a1, b1, 0x31);
+    f[2] = _mm256_permute2f128_ps(a2, b2, 0x20);
+    f[6] = _mm256_permute2f128_ps(a2, b2, 0x31);
+    f[3] = _mm256_permute2f128_ps(a3, b3, 0x20);
+    f[7] = _mm256_permute2f128_ps(a3, b3, 0x31);
+}
+
+KFN void v_store4(float *t, vf x, vf y, vf z, vf w)
+{
+    vf l0, l1, l2, l3;
+    v_transpose_halves(x, y, z, w, &l0, &l1, &l2, &l3);
+    _mm256_storeu_ps(t, _mm256_permute2f128_ps(l0, l1, 0x20));
+    _mm256_storeu_ps(t + 8, _mm256_permute2f128_ps(l2, l3, 0x20));
+    _mm256_storeu_ps(t + 16, _mm256_permute2f128_ps(l0, l1, 0x31));
+    _mm256_storeu_ps(t + 24, _mm256_permute2f128_ps(l2, l3, 0x31));
+}
+
+#define V_PREFETCH(p) _mm_prefetch((const char *)(p), _MM_HINT_T0)
+
 #else
 #error "one SIMD vocabulary per translation unit"
 #endif

@@ -320,6 +320,118 @@ KFN vf v_finite_or_zero(vf h)
     return _mm_and_ps(_mm_cmpeq_ps(_mm_sub_ps(h, h), _mm_setzero_ps()), h);
 }
 
+/* Unsigned 32-bit max and min: the signed ones on values biased by 2^31. */
+KFN vi I_MAXU(vi a, vi b)
+{
+    const vi bias = _mm_set1_epi32((int)0x80000000u);
+    return _mm_xor_si128(I_MAX(_mm_xor_si128(a, bias), _mm_xor_si128(b, bias)), bias);
+}
+
+KFN vi I_MINU(vi a, vi b)
+{
+    const vi bias = _mm_set1_epi32((int)0x80000000u);
+    return _mm_xor_si128(I_MIN(_mm_xor_si128(a, bias), _mm_xor_si128(b, bias)), bias);
+}
+
+/* W records of 8 floats (p, 32 bytes each) to one vector per field. */
+KFN void v_load8_fields(const float *p, vf f[8])
+{
+    vf r0 = _mm_loadu_ps(p), r1 = _mm_loadu_ps(p + 8), r2 = _mm_loadu_ps(p + 16), r3 = _mm_loadu_ps(p + 24);
+    vf q0 = _mm_loadu_ps(p + 4), q1 = _mm_loadu_ps(p + 12), q2 = _mm_loadu_ps(p + 20), q3 = _mm_loadu_ps(p + 28);
+    _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+    _MM_TRANSPOSE4_PS(q0, q1, q2, q3);
+    f[0] = r0;
+    f[1] = r1;
+    f[2] = r2;
+    f[3] = r3;
+    f[4] = q0;
+    f[5] = q1;
+    f[6] = q2;
+    f[7] = q3;
+}
+
+/* The inverse of v_load4: W records (x, y, z, w) to t. */
+KFN void v_store4(float *t, vf x, vf y, vf z, vf w)
+{
+    _MM_TRANSPOSE4_PS(x, y, z, w);
+    _mm_storeu_ps(t, x);
+    _mm_storeu_ps(t + 4, y);
+    _mm_storeu_ps(t + 8, z);
+    _mm_storeu_ps(t + 12, w);
+}
+
+#define V_PREFETCH(p) _mm_prefetch((const char *)(p), _MM_HINT_T0)
+
+/* ---- xyz triples in double, one triple a value ---- */
+
+typedef struct v3d {
+    __m128d xy, zw;
+} v3d;
+
+/* x, y, z widened; reads the 4 bytes after z too (w, ignored). */
+KFN v3d v3d_load_f(const unsigned char *p)
+{
+    __m128 f = _mm_loadu_ps((const float *)(const void *)p);
+    v3d r;
+    r.xy = _mm_cvtps_pd(f);
+    r.zw = _mm_cvtps_pd(_mm_movehl_ps(f, f));
+    return r;
+}
+
+/* The same reading exactly 12 bytes (w reads as 0). */
+KFN v3d v3d_load_f_exact(const unsigned char *p)
+{
+    float z;
+    v3d r;
+    memcpy(&z, p + 8, sizeof z);
+    r.xy = _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64((const __m128i *)(const void *)p)));
+    r.zw = _mm_cvtps_pd(_mm_set_ss(z));
+    return r;
+}
+
+KFN v3d v3d_sub(v3d a, v3d b)
+{
+    v3d r;
+    r.xy = _mm_sub_pd(a.xy, b.xy);
+    r.zw = _mm_sub_pd(a.zw, b.zw);
+    return r;
+}
+
+KFN v3d v3d_mul(v3d a, v3d b)
+{
+    v3d r;
+    r.xy = _mm_mul_pd(a.xy, b.xy);
+    r.zw = _mm_mul_pd(a.zw, b.zw);
+    return r;
+}
+
+KFN v3d v3d_set1(double s)
+{
+    v3d r;
+    r.xy = _mm_set1_pd(s);
+    r.zw = r.xy;
+    return r;
+}
+
+/* True when max(|a|, |b|) <= limit in x, y and z. maxpd returns its second
+ * operand when either is NaN: a caller whose b is non-finite wherever a is
+ * gets false for every NaN and Inf. */
+KFN int v3d_both_within(v3d a, v3d b, double limit)
+{
+    const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL)), l = _mm_set1_pd(limit);
+    __m128d mxy = _mm_max_pd(_mm_and_pd(a.xy, abs_mask), _mm_and_pd(b.xy, abs_mask));
+    __m128d mzw = _mm_max_pd(_mm_and_pd(a.zw, abs_mask), _mm_and_pd(b.zw, abs_mask));
+    return (_mm_movemask_pd(_mm_cmple_pd(mxy, l)) & 3) == 3 && (_mm_movemask_pd(_mm_cmple_pd(mzw, l)) & 1);
+}
+
+/* (x, y, z) of each, rounded to float, as (a.x a.y a.z 0) and (b.x b.y b.z 0). */
+KFN void v3d_to_f4x2(v3d a, v3d b, vf *fa, vf *fb)
+{
+    const vf keep = _mm_castsi128_ps(_mm_setr_epi32(-1, -1, -1, 0));
+    *fa = _mm_and_ps(_mm_movelh_ps(_mm_cvtpd_ps(a.xy), _mm_cvtpd_ps(a.zw)), keep);
+    *fb = _mm_and_ps(_mm_movelh_ps(_mm_cvtpd_ps(b.xy), _mm_cvtpd_ps(b.zw)), keep);
+}
+
 #else
 #error "one SIMD vocabulary per translation unit"
 #endif

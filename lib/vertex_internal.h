@@ -17,15 +17,20 @@ enum {
     TBNI_VERTEX_SCRATCH_ALIGN = 64
 };
 
-typedef enum tbni_vertex_path {
-    TBNI_VERTEX_PATH_AUTO = 0, /* what tbn_vertex_tangents runs */
-    TBNI_VERTEX_PATH_SCALAR,   /* the reference */
-    TBNI_VERTEX_PATH_SIMD      /* the fastest kernels this build and CPU have (scalar if none) */
-} tbni_vertex_path;
+/* The bit fields the vertex pass rescales with (lib/vertex_tangents.c). */
+enum {
+    TBNI_VERTEX_ABS_MASK = 0x7fffffff,
+    TBNI_VERTEX_EXP_MASK = 0x7f800000,
+    /* Exponent fields: 2^k has field (k + 127) << 23. */
+    TBNI_VERTEX_EXP_CLAMP = 253 << 23,
+    TBNI_VERTEX_EXP_INVERT = 254 << 23
+};
 
-/* tbn_vertex_tangents through the given path; same checks, same contract. */
-tbn_status tbni_vertex_tangents_path(const tbn_mesh *mesh, tbn_weighting weighting, float *tangents,
-                                     void *scratch, size_t scratch_size, tbni_vertex_path path);
+/* The test seam: tbn_vertex_tangents with kernels of at most `level`
+ * (TBNI_LEVEL_SCALAR: the reference); same checks, same contract, the same
+ * bits at every level. */
+tbn_status tbni_vertex_tangents_at(const tbn_mesh *mesh, tbn_weighting weighting, float *tangents, void *scratch,
+                                   size_t scratch_size, tbni_level level);
 
 /* Adds every solvable triangle's weighted T and B to its corners' sums in acc
  * (vertex_count * 8 floats, zeroed by the caller). */
@@ -35,17 +40,20 @@ void tbni_vertex_accumulate_scalar(const tbni_mesh *mesh, tbn_weighting weightin
 void tbni_vertex_finish_scalar(const tbni_mesh *mesh, const float *acc, size_t begin, size_t end,
                                float *tangents);
 
-/* The name of the kernels TBNI_VERTEX_PATH_SIMD takes for this weighting and
- * mesh ("avx2", "avx2 (vertex pass only)" or "scalar"), for reports. */
-const char *tbni_vertex_simd_name(const tbni_mesh *mesh, tbn_weighting weighting);
-
-#if defined(TBNI_AVX2)
-/* TBN_WEIGHT_LENGYEL only: the scalar reference's sums, bit for bit. acc
- * need not be zeroed: the kernel zeroes it just ahead of use. */
-void tbni_vertex_accumulate_lengyel_avx2(const tbni_mesh *mesh, float *acc);
-/* The scalar reference's bits. */
-void tbni_vertex_finish_avx2(const tbni_mesh *mesh, const float *acc, size_t begin, size_t end,
-                             float *tangents);
+/* The kernels (lib/vertex_body.h). The triangle pass, TBN_WEIGHT_LENGYEL
+ * only: the reference's sums, bit for bit; acc need not be zeroed (the pass
+ * zeroes it as it goes). The vertex pass: whole vectors of vertices from
+ * begin, the reference's bits; returns where it stopped. */
+#define TBNI_VERTEX_KERNELS(isa) \
+    void tbni_vertex_accumulate_lengyel_##isa(const tbni_mesh *mesh, float *acc); \
+    size_t tbni_vertex_finish_##isa(const tbni_mesh *mesh, const float *acc, size_t begin, size_t end, \
+                                    float *tangents);
+#if defined(TBNI_SSE2)
+TBNI_VERTEX_KERNELS(sse2)
 #endif
+#if defined(TBNI_AVX2)
+TBNI_VERTEX_KERNELS(avx2)
+#endif
+#undef TBNI_VERTEX_KERNELS
 
 #endif /* TBN_VERTEX_INTERNAL_H */

@@ -57,7 +57,7 @@ static tbn_mesh view(const test_mesh *m)
 }
 
 /* Runs a path with a fresh scratch buffer; returns tangents (caller frees). */
-static float *tangents_path(const tbn_mesh *mesh, tbn_weighting w, tbni_vertex_path path)
+static float *tangents_path(const tbn_mesh *mesh, tbn_weighting w, tbni_level level)
 {
     size_t size = tbn_vertex_tangents_scratch_size(mesh->vertex_count);
     void *scratch = malloc(size);
@@ -65,14 +65,14 @@ static float *tangents_path(const tbn_mesh *mesh, tbn_weighting w, tbni_vertex_p
     ck_assert(scratch && out);
     /* Scratch holds 0.747f everywhere on entry: every sum must be zeroed before use. */
     memset(scratch, 0x3F, size);
-    ASSERT_STATUS(tbni_vertex_tangents_path(mesh, w, out, scratch, size, path), TBN_OK);
+    ASSERT_STATUS(tbni_vertex_tangents_at(mesh, w, out, scratch, size, level), TBN_OK);
     free(scratch);
     return out;
 }
 
 static float *tangents_of(const tbn_mesh *mesh, tbn_weighting w)
 {
-    return tangents_path(mesh, w, TBNI_VERTEX_PATH_AUTO);
+    return tangents_path(mesh, w, TBNI_LEVEL_BEST);
 }
 
 /* Every output a unit vector orthogonal to the unit normal, w = +-1. */
@@ -661,18 +661,34 @@ static test_mesh hostile_mesh(uint64_t seed)
     return g;
 }
 
+/* Every kernel level this build and CPU have gives the reference's bits. */
+static void assert_levels_match(const tbn_mesh *mesh, tbn_weighting w, const float *scalar)
+{
+    int level;
+    for (level = TBNI_LEVEL_SSE2; level <= TBNI_LEVEL_BEST; level++) {
+        float *got;
+        if ((int)tbni_level_have((tbni_level)level) != level)
+            continue;
+        got = tangents_path(mesh, w, (tbni_level)level);
+        ck_assert_msg(memcmp(scalar, got, mesh->vertex_count * 4 * sizeof(float)) == 0, "level %s, weighting %d",
+                      tbni_level_name((tbni_level)level), (int)w);
+        free(got);
+    }
+}
+
 START_TEST(simd_matches_scalar)
 {
     tbn_weighting w = (tbn_weighting)(_i % 3);
     test_mesh g = _i < 3 ? bumpy_mesh(17, 13, 3) : hostile_mesh((uint64_t)_i);
     tbn_mesh mesh = view(&g);
-    float *scalar = tangents_path(&mesh, w, TBNI_VERTEX_PATH_SCALAR);
-    float *simd = tangents_path(&mesh, w, TBNI_VERTEX_PATH_SIMD);
+    float *scalar = tangents_path(&mesh, w, TBNI_LEVEL_SCALAR);
+    float *simd = tangents_path(&mesh, w, TBNI_LEVEL_BEST);
     size_t v;
     /* Bit for bit: the kernels repeat the reference's operations in order. */
     for (v = 0; v < 4 * g.vertex_count; v++)
         ck_assert_msg(memcmp(scalar + v, simd + v, sizeof(float)) == 0, "float %zu: scalar %.9g, %s %.9g", v,
-                      scalar[v], tbni_vertex_simd_name(&(tbni_mesh){ 0 }, w), simd[v]);
+                      scalar[v], tbni_level_name(tbni_level_have(TBNI_LEVEL_BEST)), simd[v]);
+    assert_levels_match(&mesh, w, scalar);
     assert_frames_valid(&mesh, scalar);
     free(scalar);
     free(simd);
@@ -696,9 +712,10 @@ START_TEST(simd_matches_scalar_non_indexed)
     }
     mesh = view(&flat);
     mesh.indices = NULL;
-    scalar = tangents_path(&mesh, w, TBNI_VERTEX_PATH_SCALAR);
-    simd = tangents_path(&mesh, w, TBNI_VERTEX_PATH_SIMD);
+    scalar = tangents_path(&mesh, w, TBNI_LEVEL_SCALAR);
+    simd = tangents_path(&mesh, w, TBNI_LEVEL_BEST);
     ck_assert(memcmp(scalar, simd, flat.vertex_count * 4 * sizeof(float)) == 0);
+    assert_levels_match(&mesh, w, scalar);
     assert_frames_valid(&mesh, simd);
     free(scalar);
     free(simd);
@@ -724,9 +741,10 @@ START_TEST(simd_matches_scalar_scattered)
         memcpy(g.idx + 3 * j, tmp, sizeof tmp);
     }
     mesh = view(&g);
-    scalar = tangents_path(&mesh, TBN_WEIGHT_LENGYEL, TBNI_VERTEX_PATH_SCALAR);
-    simd = tangents_path(&mesh, TBN_WEIGHT_LENGYEL, TBNI_VERTEX_PATH_SIMD);
+    scalar = tangents_path(&mesh, TBN_WEIGHT_LENGYEL, TBNI_LEVEL_SCALAR);
+    simd = tangents_path(&mesh, TBN_WEIGHT_LENGYEL, TBNI_LEVEL_BEST);
     ck_assert(memcmp(scalar, simd, g.vertex_count * 4 * sizeof(float)) == 0);
+    assert_levels_match(&mesh, TBN_WEIGHT_LENGYEL, scalar);
     free(scalar);
     free(simd);
     mesh_free(&g);
@@ -1010,11 +1028,11 @@ START_TEST(paths_take_unaligned_arrays)
         mesh.indices = list ? NULL : (const uint32_t *)(const void *)idx;
         aligned.indices = list ? NULL : g.idx;
         mesh.index_count = aligned.index_count = list ? 0 : g.index_count;
-        for (path = TBNI_VERTEX_PATH_SCALAR; path <= TBNI_VERTEX_PATH_SIMD; path++)
+        for (path = TBNI_LEVEL_SCALAR; path <= TBNI_LEVEL_BEST; path++)
             for (w = 0; w < 3; w++) {
-                float *want = tangents_path(&aligned, (tbn_weighting)w, (tbni_vertex_path)path);
-                ASSERT_STATUS(tbni_vertex_tangents_path(&mesh, (tbn_weighting)w, (float *)(void *)out, scratch, sb,
-                                                        (tbni_vertex_path)path),
+                float *want = tangents_path(&aligned, (tbn_weighting)w, (tbni_level)path);
+                ASSERT_STATUS(tbni_vertex_tangents_at(&mesh, (tbn_weighting)w, (float *)(void *)out, scratch, sb,
+                                                      (tbni_level)path),
                               TBN_OK);
                 ck_assert_msg(memcmp(out, want, mesh.vertex_count * 16) == 0,
                               "path %d, weighting %d, %s, offset %u", path, w, list ? "list" : "indexed",
