@@ -1,8 +1,8 @@
 /*
  * The per-triangle solve of tbn_triangle_basis (lib/basis.c), inline so that
  * the vertex-tangent loops apply exactly the same degeneracy rule and produce
- * the same bits without a call per triangle. The SIMD kernels in
- * lib/vertex_tangents.c repeat these operations lane by lane, in this order.
+ * the same bits without a call per triangle. The SIMD triangle pass of
+ * lib/vertex_body.h repeats these operations, in this order.
  */
 #ifndef TBN_BASIS_INTERNAL_H
 #define TBN_BASIS_INTERNAL_H

@@ -1,4 +1,5 @@
-/* Status strings and the version. */
+/* Status strings and the version (the header's, which the tests hold to the
+ * package's). */
 #include "internal.h"
 
 const char *tbn_status_string(tbn_status status)
@@ -16,5 +17,5 @@ const char *tbn_status_string(tbn_status status)
 
 const char *tbn_version_string(void)
 {
-    return PACKAGE_VERSION;
+    return TBN_VERSION_STRING;
 }

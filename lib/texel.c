@@ -49,7 +49,7 @@ typedef struct bary_map {
 
 static bool make_bary_map(const float uv[3][2], const raster *r, bary_map *m)
 {
-    double u0 = uv[0][0], v0 = uv[0][1];
+    double u0 = (double)uv[0][0], v0 = (double)uv[0][1];
     double su1 = (double)uv[1][0] - u0, sv1 = (double)uv[1][1] - v0;
     double su2 = (double)uv[2][0] - u0, sv2 = (double)uv[2][1] - v0;
     double d = su1 * sv2 - su2 * sv1;
@@ -346,7 +346,7 @@ size_t tbn_texel_dilate_scratch_size(uint32_t width, uint32_t height)
 void tbni_texel_closest(const float a[2], const float b[2], const float c[2], const double p[2], float *b1,
                         float *b2)
 {
-    double q[3][2], best = INFINITY, d, e1u, e1v, e2u, e2v;
+    double q[3][2], best = (double)INFINITY, d, e1u, e1v, e2u, e2v;
     float best1 = 0.0f, best2 = 0.0f;
     int k;
     if (!isfinite(a[0]) || !isfinite(a[1]) || !isfinite(b[0]) || !isfinite(b[1]) || !isfinite(c[0]) ||

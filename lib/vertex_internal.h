@@ -1,7 +1,8 @@
 /*
- * The parts of tbn_vertex_tangents (lib/vertex_tangents.c) that the tests
- * reach: the scalar reference loops, the SIMD kernels, and a driver that takes
- * a chosen path, so that the tests can prove the kernels give the scalar bits.
+ * Internals of tbn_vertex_tangents (lib/vertex.c), shared with its kernels
+ * and tests: the scalar reference loops, the kernels, and the test seam that
+ * runs a chosen level, so that the tests can prove the kernels give the
+ * reference's bits.
  */
 #ifndef TBN_VERTEX_INTERNAL_H
 #define TBN_VERTEX_INTERNAL_H
@@ -17,7 +18,7 @@ enum {
     TBNI_VERTEX_SCRATCH_ALIGN = 64
 };
 
-/* The bit fields the vertex pass rescales with (lib/vertex_tangents.c). */
+/* The bit fields the vertex pass rescales with (lib/vertex.c). */
 enum {
     TBNI_VERTEX_ABS_MASK = 0x7fffffff,
     TBNI_VERTEX_EXP_MASK = 0x7f800000,
