@@ -3,62 +3,7 @@
 #define _POSIX_C_SOURCE 200809L
 #include <config.h>
 
-#include <sys/stat.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include "png_io.h"
-#include "testutil.h"
-
-static char work_dir[256];
-
-static void make_work_dir(void)
-{
-    snprintf(work_dir, sizeof work_dir, "/tmp/tbn-space-XXXXXX");
-    ck_assert_ptr_nonnull(mkdtemp(work_dir));
-}
-
-static void remove_work_dir(void)
-{
-    char command[512];
-    snprintf(command, sizeof command, "rm -rf '%s'", work_dir);
-    ck_assert_int_eq(system(command), 0);
-}
-
-static const char *path_in(const char *name)
-{
-    static char paths[4][512];
-    static int next;
-    char *p = paths[next++ % 4];
-    snprintf(p, 512, "%s/%s", work_dir, name);
-    return p;
-}
-
-static int run_tool(const char *args)
-{
-    char command[2048];
-    int status;
-    snprintf(command, sizeof command, "cd '%s' && '%s' %s 2>err >out", work_dir, TBN_TOOL, args);
-    status = system(command);
-    ck_assert(WIFEXITED(status));
-    return WEXITSTATUS(status);
-}
-
-static void assert_one_line_error(const char *must_contain)
-{
-    char err[1024], *newline;
-    FILE *f = fopen(path_in("err"), "r");
-    size_t len;
-    ck_assert_ptr_nonnull(f);
-    len = fread(err, 1, sizeof err - 1, f);
-    err[len] = '\0';
-    fclose(f);
-    ck_assert_msg(strncmp(err, "tbn: ", 5) == 0, "stderr was '%s'", err);
-    newline = strchr(err, '\n');
-    ck_assert_ptr_nonnull(newline);
-    ck_assert_msg(newline[1] == '\0', "more than one line: '%s'", err);
-    ck_assert_msg(strstr(err, must_contain) != NULL, "'%s' does not mention '%s'", err, must_contain);
-}
+#include "tool_run.h"
 
 /* The plane z = 0, x and y in [0, 1], over the left half of the image:
  * OBJ's v runs up, so v = 1 - y puts y = 0 on row 0. T is +x (u grows with
@@ -78,34 +23,26 @@ enum { W = 32, H = 16 };
 static void write_rgb(const char *name, unsigned r, unsigned g, unsigned b)
 {
     unsigned char px[W * H * 3];
-    png_pixels p;
-    char error[256];
     size_t i;
     for (i = 0; i < W * H; i++) {
         px[3 * i] = (unsigned char)r;
         px[3 * i + 1] = (unsigned char)g;
         px[3 * i + 2] = (unsigned char)b;
     }
-    p.data = px;
-    p.width = W;
-    p.height = H;
-    p.channels = 3;
-    p.bit_depth = 8;
-    ck_assert_msg(png_write_file(path_in(name), &p, error, sizeof error) == 0, "%s", error);
+    write_png_or_die(name, px, W, H, 3, 8);
 }
 
-static void read_rgb(const char *name, png_pixels *p)
+static void read_rgb(const char *name, cli_pixels *p)
 {
-    char error[256];
-    ck_assert_msg(png_read_file(path_in(name), p, error, sizeof error) == 0, "%s", error);
-    ck_assert_uint_eq(p->width, W);
-    ck_assert_uint_eq(p->height, H);
-    ck_assert_uint_eq(p->channels, 3);
+    read_png_or_die(name, p);
+    ck_assert_uint_eq(p->layout.width, W);
+    ck_assert_uint_eq(p->layout.height, H);
+    ck_assert_uint_eq(p->layout.channels, 3);
 }
 
 START_TEST(object_to_tangent_and_back)
 {
-    png_pixels t, back, down;
+    cli_pixels t, back, down;
     uint32_t x, y;
     make_work_dir();
     write_quad();
@@ -141,41 +78,80 @@ START_TEST(object_to_tangent_and_back)
              * the input everywhere. */
             ck_assert(d[0] == 204 && d[1] == 128 && d[2] == 230);
         }
-    png_pixels_free(&t);
-    png_pixels_free(&back);
-    png_pixels_free(&down);
+    cli_pixels_free(&t);
+    cli_pixels_free(&back);
+    cli_pixels_free(&down);
     remove_work_dir();
 }
 END_TEST
 
 START_TEST(space_errors_are_one_line)
 {
+    /* Usage errors exit 2, failures of the work 1. */
+    static const struct { const char *args, *mentions; int status; } cases[] = {
+        { "space --to tangent obj.png o.png", "--mesh", 2 },
+        { "space --mesh quad.obj obj.png o.png", "--to", 2 },
+        { "space --mesh quad.obj --to sideways obj.png o.png", "sideways", 2 },
+        { "space --mesh quad.obj --to tangent --pixel-frame unity obj.png o.png", "unity", 2 },
+        { "space --mesh quad.obj --to tangent --green left obj.png o.png", "left", 2 },
+        { "space --mesh quad.obj --to tangent --padding -3 obj.png o.png", "-3", 2 },
+        { "space --mesh quad.obj --to tangent --padding", "--padding", 2 },
+        { "space --mesh quad.obj --to tangent obj.png", "OUT.png", 2 },
+        { "space --mesh quad.obj --to tangent --frobnicate obj.png o.png", "frobnicate", 2 },
+        { "space --mesh missing.obj --to tangent obj.png o.png", "missing.obj", 1 },
+        { "space --mesh quad.obj --to tangent missing.png o.png", "missing.png", 1 },
+        { "space --mesh quad.obj --to tangent obj.png o.tga", ".png", 1 },
+    };
+    size_t i;
     make_work_dir();
     write_quad();
     write_rgb("obj.png", 128, 128, 255);
-    ck_assert_int_ne(run_tool("space --to tangent obj.png o.png"), 0);
-    assert_one_line_error("--mesh");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj obj.png o.png"), 0);
-    assert_one_line_error("--to");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to sideways obj.png o.png"), 0);
-    assert_one_line_error("sideways");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to tangent --pixel-frame unity obj.png o.png"), 0);
-    assert_one_line_error("unity");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to tangent --green left obj.png o.png"), 0);
-    assert_one_line_error("left");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to tangent --padding -3 obj.png o.png"), 0);
-    assert_one_line_error("-3");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to tangent --padding"), 0);
-    assert_one_line_error("--padding");
-    ck_assert_int_ne(run_tool("space --mesh missing.obj --to tangent obj.png o.png"), 0);
-    assert_one_line_error("missing.obj");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to tangent missing.png o.png"), 0);
-    assert_one_line_error("missing.png");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to tangent obj.png"), 0);
-    assert_one_line_error("OUT.png");
-    ck_assert_int_ne(run_tool("space --mesh quad.obj --to tangent --frobnicate obj.png o.png"), 0);
-    assert_one_line_error("frobnicate");
+    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        ck_assert_msg(run_tool(cases[i].args) == cases[i].status, "%s: expected exit %d", cases[i].args,
+                      cases[i].status);
+        assert_one_line_error(cases[i].mentions);
+    }
     ck_assert_int_ne(access(path_in("o.png"), F_OK), 0);
+    ck_assert_int_ne(access(path_in("o.tga"), F_OK), 0);
+    remove_work_dir();
+}
+END_TEST
+
+/* Every thread count gives the same bytes, and a batch gives what single
+ * runs give. */
+START_TEST(space_threads_and_batch)
+{
+    static const char *const runs[] = { "-j 1 obj.png j1.png", "-j 2 obj.png j2.png", "-j5 obj.png j5.png",
+                                        "-o batch obj.png obj2.png" };
+    static const char *const outputs[] = { "j2.png", "j5.png", "batch/obj.png" };
+    unsigned char px[W * H * 3];
+    cli_pixels reference, other;
+    char command[256];
+    size_t i;
+    make_work_dir();
+    write_quad();
+    for (i = 0; i < W * H; i++) { /* a different object-space normal in each texel */
+        px[3 * i] = (unsigned char)(100 + i % 97);
+        px[3 * i + 1] = (unsigned char)(90 + (i * 7) % 61);
+        px[3 * i + 2] = (unsigned char)(200 + i % 50);
+    }
+    write_png_or_die("obj.png", px, W, H, 3, 8);
+    write_rgb("obj2.png", 204, 128, 230);
+    ck_assert_int_eq(mkdir(path_in("batch"), 0777), 0);
+    for (i = 0; i < sizeof runs / sizeof runs[0]; i++) {
+        snprintf(command, sizeof command, "space --mesh quad.obj --to tangent %s", runs[i]);
+        ck_assert_msg(run_tool(command) == 0, "%s", command);
+    }
+    read_rgb("j1.png", &reference);
+    /* The covered texels were converted: normalised, green negated. */
+    ck_assert_int_ne(memcmp(reference.data, px, sizeof px), 0);
+    for (i = 0; i < sizeof outputs / sizeof outputs[0]; i++) {
+        read_rgb(outputs[i], &other);
+        ck_assert_msg(memcmp(reference.data, other.data, sizeof px) == 0, "%s differs from j1.png", outputs[i]);
+        cli_pixels_free(&other);
+    }
+    cli_pixels_free(&reference);
+    ck_assert(file_exists(path_in("batch/obj2.png")));
     remove_work_dir();
 }
 END_TEST
@@ -188,6 +164,7 @@ static Suite *space_suite(void)
     tcase_set_timeout(core, 60);
     tcase_set_timeout(limits, 60);
     tcase_add_test(core, object_to_tangent_and_back);
+    tcase_add_test(core, space_threads_and_batch);
     tcase_add_test(limits, space_errors_are_one_line);
     suite_add_tcase(s, core);
     suite_add_tcase(s, limits);

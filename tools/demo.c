@@ -13,7 +13,8 @@
  */
 #define _POSIX_C_SOURCE 200809L
 
-#include "demo.h"
+#include "cli.h"
+#include "commands.h"
 
 #include <float.h>
 #include <math.h>
@@ -414,15 +415,22 @@ static int render_displaced(canvas *cv, int panel, const sphere_mesh *mesh, cons
     return 0;
 }
 
-static int write_png(const char *dir, const char *name, const png_pixels *pixels)
+static int write_png(const char *dir, const char *name, const cli_pixels *pixels)
 {
     char path[4096], error[512];
+    cli_output out;
     snprintf(path, sizeof path, "%s/%s", dir, name);
-    if (png_write_file(path, pixels, error, sizeof error) != 0) {
-        fprintf(stderr, "tbn: %s\n", error);
+    if (cli_output_open(&out, path) != 0)
+        return -1;
+    if (cli_png_write_pixels(out.file, path, pixels, error, sizeof error) != 0) {
+        cli_output_abort(&out);
+        cli_fail("%s", error);
         return -1;
     }
-    printf("wrote %s (%ux%u)\n", path, pixels->width, pixels->height);
+    if (cli_output_commit(&out) != 0)
+        return -1;
+    if (!cli_is_quiet())
+        printf("wrote %s (%ux%u)\n", path, pixels->layout.width, pixels->layout.height);
     return 0;
 }
 
@@ -433,8 +441,8 @@ static void label_panels(canvas *cv)
     static const unsigned char ink[3] = { 235, 235, 235 };
     int p;
     for (p = 0; p < PANELS; p++) {
-        int w = font_text_width(labels[p], 2);
-        font_draw(cv->rgb, cv->width, cv->height, p * PANEL + (PANEL - w) / 2, 8, 2, labels[p], ink);
+        int w = cli_font_text_width(labels[p], 2);
+        cli_font_draw(cv->rgb, cv->width, cv->height, p * PANEL + (PANEL - w) / 2, 8, 2, labels[p], ink);
     }
 }
 
@@ -453,7 +461,7 @@ static int demo_run(const char *dir)
     tbn_height_options options;
     tbn_mesh mesh;
     canvas cv;
-    png_pixels out;
+    cli_pixels out;
     size_t i, scratch_size;
     uint32_t x, y;
     int status = 1, c;
@@ -537,18 +545,18 @@ static int demo_run(const char *dir)
     }
     label_panels(&cv);
 
-    out.width = out.height = MAP_SIZE;
-    out.channels = 1;
-    out.bit_depth = 8;
+    out.layout.width = out.layout.height = MAP_SIZE;
+    out.layout.channels = 1;
+    out.layout.bit_depth = 8;
     out.data = gray;
     if (write_png(dir, "height.png", &out) != 0)
         goto done;
-    out.channels = 3;
+    out.layout.channels = 3;
     out.data = normal_rgb;
     if (write_png(dir, "normal.png", &out) != 0)
         goto done;
-    out.width = cv.width;
-    out.height = cv.height;
+    out.layout.width = cv.width;
+    out.layout.height = cv.height;
     out.data = cv.rgb;
     if (write_png(dir, "spheres.png", &out) != 0)
         goto done;
@@ -572,12 +580,36 @@ done:
     return status;
 }
 
-int tbn_demo(const char *dir)
+static const char usage[] =
+    "usage: tbn demo [-o DIR] [-q]\n"
+    "Writes height.png (a procedural height field), normal.png (its normal map) and spheres.png\n"
+    "(four spheres: plain, bump-mapped, normal-mapped, displaced) into DIR.\n"
+    "  -o, --output-dir DIR  the folder, made if missing (default: the current folder)\n"
+    "  -q, --quiet      do not list the files written\n"
+    "  -h, --help       this text\n";
+
+static const cli_option options[] = { CLI_OPTION_HELP, CLI_OPTION_QUIET, CLI_OPTION_OUTPUT_DIR, CLI_OPTIONS_END };
+
+static int on_option(void *context, int id, const char *value)
 {
+    (void)context;
+    (void)value;
+    return cli_usage_error("demo", "internal error: option %d", id);
+}
+
+int cli_cmd_demo(int argc, char **argv)
+{
+    cli_common common;
     struct stat st;
-    if (mkdir(dir, 0777) != 0 && (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode))) {
-        fprintf(stderr, "tbn: demo: %s is not a folder and cannot be made one\n", dir);
-        return 1;
-    }
-    return demo_run(dir);
+    const char *dir;
+    int r, operands;
+    r = cli_parse("demo", usage, options, argc, argv, on_option, NULL, &common, &operands);
+    if (r != 0)
+        return r == CLI_PARSE_HELP ? CLI_EXIT_OK : r;
+    if (operands > 0)
+        return cli_usage_error("demo", "takes no operands, but got '%s' (the folder is -o DIR)", argv[0]);
+    dir = common.output_dir ? common.output_dir : ".";
+    if (mkdir(dir, 0777) != 0 && (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)))
+        return cli_fail("demo: %s is not a folder and cannot be made one", dir);
+    return demo_run(dir) == 0 ? CLI_EXIT_OK : CLI_EXIT_FAILURE;
 }

@@ -42,13 +42,13 @@ static const glyph *find_glyph(char c)
     return &glyphs[sizeof glyphs / sizeof glyphs[0] - 1];
 }
 
-int font_text_width(const char *text, int scale)
+int cli_font_text_width(const char *text, int scale)
 {
     int n = (int)strlen(text);
     return n ? (6 * n - 1) * scale : 0;
 }
 
-void font_draw(unsigned char *rgb, uint32_t width, uint32_t height, int x, int y, int scale, const char *text,
+void cli_font_draw(unsigned char *rgb, uint32_t width, uint32_t height, int x, int y, int scale, const char *text,
                const unsigned char color[3])
 {
     for (; *text; text++, x += 6 * scale) {

@@ -6,10 +6,10 @@
 
 /* Draws text (capital letters, digits, space and a few signs) into an RGB8
  * image of width x height at (x, y), each font pixel scale x scale. */
-void font_draw(unsigned char *rgb, uint32_t width, uint32_t height, int x, int y, int scale, const char *text,
+void cli_font_draw(unsigned char *rgb, uint32_t width, uint32_t height, int x, int y, int scale, const char *text,
                const unsigned char color[3]);
 
-/* The width in pixels that font_draw gives text at scale. */
-int font_text_width(const char *text, int scale);
+/* The width in pixels that cli_font_draw gives text at scale. */
+int cli_font_text_width(const char *text, int scale);
 
 #endif

@@ -9,7 +9,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
-int mesh_read_file(const char *path, tool_mesh *out, char *error, size_t error_size)
+int cli_mesh_read(const char *path, cli_mesh *out, char *error, size_t error_size)
 {
     /* Pre-transforming puts every mesh in the root's space, the "object
      * space" an object-space map is baked in; flipping UVs gives v down. */
@@ -43,7 +43,7 @@ int mesh_read_file(const char *path, tool_mesh *out, char *error, size_t error_s
     out->indices = (uint32_t *)malloc(indices * sizeof(uint32_t));
     if (!out->positions || !out->normals || !out->texcoords || !out->indices) {
         aiReleaseImport(scene);
-        mesh_free(out);
+        cli_mesh_free(out);
         snprintf(error, error_size, "out of memory");
         return -1;
     }
@@ -76,7 +76,7 @@ int mesh_read_file(const char *path, tool_mesh *out, char *error, size_t error_s
     return 0;
 }
 
-void mesh_free(tool_mesh *mesh)
+void cli_mesh_free(cli_mesh *mesh)
 {
     free(mesh->positions);
     free(mesh->normals);
@@ -85,7 +85,7 @@ void mesh_free(tool_mesh *mesh)
     memset(mesh, 0, sizeof *mesh);
 }
 
-tbn_mesh mesh_view(const tool_mesh *mesh)
+tbn_mesh cli_mesh_view(const cli_mesh *mesh)
 {
     tbn_mesh view;
     memset(&view, 0, sizeof view);

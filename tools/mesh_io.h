@@ -11,15 +11,15 @@
  * one indexed mesh: positions and normals in the file's root space (node
  * transforms applied), UV channel 0 with v running down the image (libtbn's
  * convention), normals generated where the file has none. */
-typedef struct tool_mesh {
+typedef struct cli_mesh {
     float *positions, *normals, *texcoords;
     uint32_t *indices;
     size_t vertex_count, index_count;
-} tool_mesh;
+} cli_mesh;
 
 /* Returns 0, or -1 with a one-line reason in error. */
-int mesh_read_file(const char *path, tool_mesh *out, char *error, size_t error_size);
-void mesh_free(tool_mesh *mesh);
-tbn_mesh mesh_view(const tool_mesh *mesh);
+int cli_mesh_read(const char *path, cli_mesh *out, char *error, size_t error_size);
+void cli_mesh_free(cli_mesh *mesh);
+tbn_mesh cli_mesh_view(const cli_mesh *mesh);
 
 #endif
