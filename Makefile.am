@@ -59,17 +59,42 @@ endif
 TESTS += $(check_PROGRAMS) tests/exports.sh tests/bench-quick.sh
 EXTRA_DIST += tests/exports.sh tests/bench-quick.sh tests/lsan.supp
 
-# Benchmarks: one program, built on every make, never installed, never a test.
+# Without the Check framework the library and the command build and install,
+# and make check says what is missing instead of failing to compile.
+if !HAVE_CHECK
+check-am: check-needs-the-check-framework
+check-needs-the-check-framework:
+	@echo "make check needs the Check framework (0.11 or later): install it, e.g." >&2
+	@echo "  sudo apt-get install check      (Debian, Ubuntu)" >&2
+	@echo "then run ./configure again." >&2
+	@exit 1
+endif
+
+# Benchmarks: one program, built by make unless configure was given
+# --disable-bench; never installed, never a test.
+if ENABLE_BENCH
 noinst_PROGRAMS += bench/tbn-bench
+endif
 bench_tbn_bench_SOURCES = bench/bench.h bench/bench_ctx.h bench/bench.c bench/main.c bench/bench_basis.c
 bench_tbn_bench_CFLAGS = $(AM_CFLAGS) -DTBN_BENCH_CFLAGS='"$(CFLAGS)"' -DTBN_BENCH_CC='"$(CC)"'
 bench_tbn_bench_LDADD = libtbn_core.la $(LIBM)
 
-# make bench: the whole suite, one table, written into doc/benchmarks.md too.
+# make bench: the whole suite, one table, in bench/last-run.txt (untracked).
+# make bench-doc puts that table into doc/benchmarks.md, a separate step so
+# that measuring never changes the tree.
+if ENABLE_BENCH
 bench: bench/tbn-bench$(EXEEXT)
 	bench/tbn-bench$(EXEEXT) | tee bench/last-run.txt
+	@echo "the table is in bench/last-run.txt; make bench-doc puts it into doc/benchmarks.md"
+else
+bench:
+	@echo "tbn-bench is not built: run ./configure without --disable-bench" >&2
+	@exit 1
+endif
+bench-doc:
+	@test -s bench/last-run.txt || { echo "no bench/last-run.txt: run make bench first" >&2; exit 1; }
 	$(SHELL) $(srcdir)/bench/update-doc.sh bench/last-run.txt $(srcdir)/doc/benchmarks.md
-.PHONY: bench
+.PHONY: bench bench-doc check-needs-the-check-framework installcheck-tool libdir-check
 EXTRA_DIST += bench/update-doc.sh
 CLEANFILES = bench/last-run.txt
 
@@ -93,3 +118,30 @@ if HAVE_ASSIMP
 bench_tbn_bench_LDADD += $(ASSIMP_LIBS)
 endif
 include mk/texel.am
+
+# The CMake package: lib/cmake/tbn/tbnConfig.cmake and its version file,
+# written at install time so that they name the folders really installed to
+# (also with make install prefix=...).
+cmakedir = $(libdir)/cmake/tbn
+EXTRA_DIST += cmake/tbnConfig.cmake.in cmake/tbnConfigVersion.cmake.in
+cmake_substitute = sed -e 's|@libdir[@]|$(libdir)|g' -e 's|@includedir[@]|$(includedir)|g' \
+	-e 's|@PACKAGE_VERSION[@]|$(PACKAGE_VERSION)|g' -e 's|@SIZEOF_VOID_P[@]|$(SIZEOF_VOID_P)|g'
+install-data-local:
+	$(MKDIR_P) '$(DESTDIR)$(cmakedir)'
+	$(cmake_substitute) $(srcdir)/cmake/tbnConfig.cmake.in > '$(DESTDIR)$(cmakedir)/tbnConfig.cmake'
+	$(cmake_substitute) $(srcdir)/cmake/tbnConfigVersion.cmake.in > '$(DESTDIR)$(cmakedir)/tbnConfigVersion.cmake'
+uninstall-local:
+	rm -f '$(DESTDIR)$(cmakedir)/tbnConfig.cmake' '$(DESTDIR)$(cmakedir)/tbnConfigVersion.cmake'
+	-rmdir '$(DESTDIR)$(cmakedir)' '$(DESTDIR)$(libdir)/cmake' 2>/dev/null
+
+# libtool writes libdir into the library and the command when it links them.
+# Re-running configure with another --prefix in a built tree, or make install
+# prefix=..., changes libdir: this stamp holds the libdir they were linked
+# for and changes with it, so that they are relinked instead of installing a
+# command that looks for its library in the old place. It is checked on every
+# make and rewritten only when libdir differs.
+libdir.stamp: libdir-check
+	@echo '$(libdir)' > $@.new; if cmp -s $@.new $@; then rm -f $@.new; else mv $@.new $@; fi
+libdir-check:
+EXTRA_libtbn_la_DEPENDENCIES = libdir.stamp
+DISTCLEANFILES += libdir.stamp

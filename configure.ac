@@ -34,6 +34,10 @@ AM_CONDITIONAL([HAVE_CXX], [test "x$tbn_have_cxx" = xyes])
 
 LT_LIB_M
 AC_SUBST([LIBM])
+# For the CMake package's version file: a consumer of another pointer size is
+# refused.
+AC_CHECK_SIZEOF([void *])
+AC_SUBST([SIZEOF_VOID_P], [$ac_cv_sizeof_void_p])
 
 # Warnings. Each flag is probed on its own so an older or other compiler keeps
 # the ones it knows. -Wconversion and the prototype warnings are kept for the
@@ -61,8 +65,14 @@ AC_ARG_ENABLE([simd],
 AS_IF([test "x$enable_simd" = xyes],
       [AC_DEFINE([TBN_USE_SIMD], [1], [Define to 1 to build the SIMD kernels.])])
 
-# Tests.
-PKG_CHECK_MODULES([CHECK], [check >= 0.11.0])
+# Tests: the Check framework is needed by make check only, so that the
+# library and the command build and install without it.
+PKG_CHECK_MODULES([CHECK], [check >= 0.11.0], [tbn_have_check=yes], [tbn_have_check=no])
+AS_IF([test "x$tbn_have_check" = xno],
+      [AC_MSG_WARN([Check not found: make check will not run (apt-get install check)])])
+AM_CONDITIONAL([HAVE_CHECK], [test "x$tbn_have_check" = xyes])
+# Threads: for the tbn command's -j and the thread tests; the library itself
+# uses none.
 AX_PTHREAD_LITE
 
 # The tbn command reads and writes PNG through libpng; without it the command
@@ -72,12 +82,20 @@ AS_IF([test "x$tbn_have_png" = xno],
       [AC_MSG_WARN([libpng not found: the tbn command will not be built (apt-get install libpng-dev)])])
 AM_CONDITIONAL([HAVE_PNG], [test "x$tbn_have_png" = xyes])
 
+# The benchmarks: built by make unless --disable-bench, which also skips the
+# search for the peers below, so that nothing links them.
+AC_ARG_ENABLE([bench],
+  [AS_HELP_STRING([--disable-bench], [do not build tbn-bench or look for its peers])],
+  [], [enable_bench=yes])
+AM_CONDITIONAL([ENABLE_BENCH], [test "x$enable_bench" != xno])
+
 # Peers that tbn-bench compares against, found when installed and skipped
 # cleanly when not. They are bench-only: the library never links them.
+# Assimp is also how tbn space reads meshes, so it is looked for either way.
 tbn_have_meshopt=no
 tbn_have_nvtt=no
 tbn_have_assimp=no
-AS_IF([test "x$tbn_have_cxx" = xyes], [
+AS_IF([test "x$tbn_have_cxx" = xyes && test "x$enable_bench" != xno], [
   AC_LANG_PUSH([C++])
   tbn_save_LIBS=$LIBS
   LIBS="-lmeshoptimizer $tbn_save_LIBS"
@@ -91,8 +109,11 @@ AS_IF([test "x$tbn_have_cxx" = xyes], [
                  [tbn_have_nvtt=yes], [:])
   LIBS=$tbn_save_LIBS
   AC_LANG_POP([C++])
-  PKG_CHECK_MODULES([ASSIMP], [assimp], [tbn_have_assimp=yes], [tbn_have_assimp=no])
 ])
+PKG_CHECK_MODULES([ASSIMP], [assimp], [tbn_found_assimp=yes], [tbn_found_assimp=no])
+AM_CONDITIONAL([HAVE_ASSIMP_TOOL], [test "x$tbn_found_assimp" = xyes])
+AS_IF([test "x$tbn_found_assimp" = xyes && test "x$tbn_have_cxx" = xyes && test "x$enable_bench" != xno],
+      [tbn_have_assimp=yes])
 AC_MSG_CHECKING([for meshoptimizer (bench peer)])
 AC_MSG_RESULT([$tbn_have_meshopt])
 AC_MSG_CHECKING([for NVIDIA Texture Tools (bench peer)])
@@ -137,6 +158,8 @@ AC_MSG_NOTICE([
   warnings:     $WARN_CFLAGS $LIB_WARN_CFLAGS
   SIMD:         $enable_simd
   C++ tests:    $tbn_have_cxx
-  tbn command:  $tbn_have_png (libpng)
+  tbn command:  $tbn_have_png (libpng), tbn space $tbn_found_assimp (Assimp)
+  make check:   $tbn_have_check (Check)
+  bench:        $enable_bench
   bench peers:  meshoptimizer $tbn_have_meshopt, NVTT $tbn_have_nvtt, Assimp $tbn_have_assimp, mikktspace.c $tbn_have_mikktspace
 ])

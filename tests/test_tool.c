@@ -524,6 +524,16 @@ START_TEST(max_pixels_refuses_before_allocating)
 }
 END_TEST
 
+/* AddressSanitizer's shadow memory and quarantine change the resident set
+ * of every allocation: the bound below is for plain builds. */
+#if defined(__SANITIZE_ADDRESS__)
+#define TOOL_UNDER_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define TOOL_UNDER_ASAN 1
+#endif
+#endif
+
 START_TEST(peak_memory_is_input_plus_output)
 {
     /* 2048^2 R8 in (4 MiB) to RGBA8 out (16 MiB): the command holds both and
@@ -531,6 +541,9 @@ START_TEST(peak_memory_is_input_plus_output)
     const long in_bytes = 2048L * 2048, out_bytes = 4 * in_bytes;
     long base, peak;
     int status;
+#if defined(TOOL_UNDER_ASAN)
+    return;
+#endif
     make_work_dir();
     write_height("tiny.png", 8, 8);
     write_height("big.png", 2048, 2048);

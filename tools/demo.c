@@ -176,7 +176,7 @@ static float dot3(const float a[3], const float b[3])
 
 static unsigned char to_srgb8(float linear)
 {
-    double c = linear <= 0 ? 0 : linear >= 1 ? 1 : linear;
+    double c = linear <= 0 ? 0.0 : linear >= 1 ? 1.0 : (double)linear;
     c = c <= 0.0031308 ? 12.92 * c : 1.055 * pow(c, 1 / 2.4) - 0.055;
     return (unsigned char)(c * 255 + 0.5);
 }
@@ -227,8 +227,8 @@ static int hit_sphere(int x, int y, float p[3], double *u, double *v)
     p[0] = (float)wx;
     p[1] = (float)wy;
     p[2] = (float)sqrt(1 - r2);
-    theta = acos(p[1] < -1 ? -1 : p[1] > 1 ? 1 : p[1]);
-    phi = atan2(p[0], p[2]);
+    theta = acos(p[1] < -1 ? -1.0 : p[1] > 1 ? 1.0 : (double)p[1]);
+    phi = atan2((double)p[0], (double)p[2]);
     *u = phi / (2 * PI) + 0.5;
     *v = theta / PI;
     return 1;
