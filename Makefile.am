@@ -123,7 +123,9 @@ include mk/texel.am
 # written at install time so that they name the folders really installed to
 # (also with make install prefix=...).
 cmakedir = $(libdir)/cmake/tbn
-EXTRA_DIST += cmake/tbnConfig.cmake.in cmake/tbnConfigVersion.cmake.in
+# CI builds tests/cmake against an installed prefix.
+EXTRA_DIST += cmake/tbnConfig.cmake.in cmake/tbnConfigVersion.cmake.in tests/cmake/CMakeLists.txt \
+	tests/cmake/use_tbn.c
 cmake_substitute = sed -e 's|@libdir[@]|$(libdir)|g' -e 's|@includedir[@]|$(includedir)|g' \
 	-e 's|@PACKAGE_VERSION[@]|$(PACKAGE_VERSION)|g' -e 's|@SIZEOF_VOID_P[@]|$(SIZEOF_VOID_P)|g'
 install-data-local:

@@ -301,11 +301,11 @@ END_TEST
  * OCT rounded: e is off by at most (h, h), h = 0.5 / M, and the map from e
  * to the sphere stretches most, by 3, along the diagonal at the face centres
  * e = (+-1/3, +-1/3): 3 sqrt 2 h = 2.1213 / M rad: 0.9570, 0.05938, 0.003709 deg
- * (first order; the issue's independent 4M-vector maxima, 0.95, 0.059 and
- * 0.0037, sit just under these).
- * OCT precise: no closed form; the independent maxima of issue 6 (0.64,
- * 0.039, 0.0025) with 1% allowed for the sample (a different million vectors
- * reaches a slightly different maximum of the same function).
+ * (first order; the maxima of a 4M-vector sample, 0.95, 0.059 and 0.0037,
+ * sit just under these).
+ * OCT precise: no closed form; the maxima of a 4M-vector sample (0.64,
+ * 0.039, 0.0025) with 1% allowed (a different million vectors reaches a
+ * slightly different maximum of the same function).
  * Mean bounds: for a point uniform in a square quantisation cell the mean
  * distance to the centre is 0.54 of the maximum (0.556 in a cube), so
  * 0.6 of the maximum bound. RG: the rebuilt z amplifies an x, y error of
