@@ -205,7 +205,8 @@ static int convert_one(void *context, const char *in_path, const char *out_path)
                                          : job.two_channel          ? (sixteen ? "rg16" : "rg8")
                                                                     : (sixteen ? "rgb16" : "rgb8"));
     }
-    job.recode = job.in.layout.bit_depth != job.format->bit_depth || (job.two_channel && job.format->stored_channels >= 3);
+    job.recode = job.in.layout.bit_depth != job.format->bit_depth ||
+                 (job.two_channel && job.format->stored_channels >= 3);
     job.keep_alpha = job.in.layout.channels == 4 && job.format->png_channels == 4;
     job.out.layout = job.in.layout;
     job.out.layout.channels = job.format->png_channels;
