@@ -21,7 +21,7 @@ DISTCLEANFILES = tbn.pc
 # reach the internal tbni_* functions (the scalar references of the SIMD
 # kernels among them); the installed library is the same objects with only the
 # public tbn_* names exported.
-libtbn_core_la_SOURCES = lib/internal.h lib/vec.h lib/simd.h lib/simd_sse2.h lib/simd_avx2.h lib/simd_avx512.h lib/status.c lib/basis.c lib/mesh.c lib/image.c lib/cpu.c
+libtbn_core_la_SOURCES = lib/internal.h lib/vec.h lib/simd.h lib/simd_generic.h lib/simd_sse2.h lib/simd_avx2.h lib/simd_avx512.h lib/status.c lib/basis.c lib/mesh.c lib/image.c lib/cpu.c
 libtbn_core_la_CFLAGS = $(AM_CFLAGS) $(LIB_WARN_CFLAGS)
 libtbn_core_la_LIBADD = $(LIBM)
 

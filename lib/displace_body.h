@@ -98,25 +98,8 @@ KFN_EXPORT size_t KNAME(tbni_displace_kernel)(const tbni_mesh *m, const tbni_hei
         px = F_ADD(px, F_MUL(k, nx));
         py = F_ADD(py, F_MUL(k, ny));
         pz = F_ADD(pz, F_MUL(k, nz));
-        if (good == (1 << W) - 1) {
-            v_store3((unsigned char *)(out + 3 * i), px, py, pz, 0);
-        } else {
-            /* Lane by lane, so that the lanes left to the reference keep
-             * their positions (out may be them). */
-            float t[3][W];
-            int j;
-            F_STOREU(t[0], px);
-            F_STOREU(t[1], py);
-            F_STOREU(t[2], pz);
-            for (j = 0; j < W; j++) {
-                if ((good >> j) & 1) {
-                    float o[3] = { t[0][j], t[1][j], t[2][j] };
-                    memcpy(out + 3 * (i + (size_t)j), o, sizeof o);
-                } else {
-                    redo[n_redo++] = i + (size_t)j;
-                }
-            }
-        }
+        /* The lanes left to the reference keep their positions (out may be them). */
+        v_store3_or_redo(out, i, px, py, pz, good, redo, &n_redo);
     }
     *redo_count = n_redo;
     return i;

@@ -13,19 +13,15 @@
 
 #include "simd_avx2.h"
 
-/* Packed codes to little-endian words (x86 is little-endian). */
-KFN void load_words(size_t size, const unsigned char *in, vi *w0, vi *w1)
+/* Codes of 2, 3 or 4 bytes to little-endian words (x86 is little-endian) and
+ * back; lib/encode_body.h does the 6-byte codes. */
+KFN vi load_words(size_t size, const unsigned char *in)
 {
-    uint32_t t0[W], t1[W];
-    int j;
-    *w1 = _mm256_setzero_si256();
     switch (size) {
     case 4:
-        *w0 = _mm256_loadu_si256((const __m256i *)(const void *)in);
-        return;
+        return _mm256_loadu_si256((const __m256i *)(const void *)in);
     case 2:
-        *w0 = _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)in));
-        return;
+        return _mm256_cvtepu16_epi32(_mm_loadu_si128((const __m128i *)(const void *)in));
     case 3: {
         /* Bytes 0-15 and 8-23: the 24 bytes of the block without reading past it. */
         const __m256i spread = _mm256_setr_epi8(0, 1, 2, -1, 3, 4, 5, -1, 6, 7, 8, -1, 9, 10, 11, -1,
@@ -33,24 +29,15 @@ KFN void load_words(size_t size, const unsigned char *in, vi *w0, vi *w1)
         __m256i v = _mm256_inserti128_si256(
             _mm256_castsi128_si256(_mm_loadu_si128((const __m128i *)(const void *)in)),
             _mm_loadu_si128((const __m128i *)(const void *)(in + 8)), 1);
-        *w0 = _mm256_shuffle_epi8(v, spread);
-        return;
+        return _mm256_shuffle_epi8(v, spread);
     }
     default:
-        for (j = 0; j < W; j++) {
-            memcpy(&t0[j], in + 6 * j, 4);
-            t1[j] = (uint32_t)in[6 * j + 4] | (uint32_t)in[6 * j + 5] << 8;
-        }
-        *w0 = _mm256_loadu_si256((const __m256i *)(const void *)t0);
-        *w1 = _mm256_loadu_si256((const __m256i *)(const void *)t1);
-        return;
+        return _mm256_setzero_si256();
     }
 }
 
-KFN void store_words(size_t size, unsigned char *out, vi w0, vi w1)
+KFN void store_words(size_t size, unsigned char *out, vi w0)
 {
-    uint32_t t0[W], t1[W];
-    int j;
     switch (size) {
     case 4:
         _mm256_storeu_si256((__m256i *)(void *)out, w0);
@@ -71,14 +58,6 @@ KFN void store_words(size_t size, unsigned char *out, vi w0, vi w1)
         memcpy(out + 12, t + 16, 12);
         return;
     }
-    default:
-        _mm256_storeu_si256((__m256i *)(void *)t0, w0);
-        _mm256_storeu_si256((__m256i *)(void *)t1, w1);
-        for (j = 0; j < W; j++) {
-            memcpy(out + 6 * j, &t0[j], 4);
-            memcpy(out + 6 * j + 4, &t1[j], 2);
-        }
-        return;
     }
 }
 

@@ -1,18 +1,54 @@
 /*
  * The SIMD kernels of the normal encodings, written once over the kernel
  * vocabulary (lib/simd_sse2.h and its siblings) and included by
- * encode_sse2.c and encode_avx2.c, which add the code-word layout helpers
- * (load_words, store_words) and RG16's z (rg16_z). Integer steps may use
- * different instructions on the two ISAs (they are exact); float steps are
- * the same IEEE operations in the same order.
+ * encode_sse2.c and encode_avx2.c, which add the code-word layout for 2, 3
+ * and 4 bytes (load_words, store_words) and RG16's z (rg16_z). Integer steps
+ * may use different instructions on the two ISAs (they are exact); float
+ * steps are the same IEEE operations in the same order.
  *
  * Each step repeats the scalar reference in encode.c operation for operation
  * (same products, same sums in the same order, the same correctly rounded
  * divisions and square roots), so each lane's result is bit-identical to it.
- * Blocks holding a vector the fast path does not take (zero, NaN, Inf, or a
- * squared length outside the normal float range) go to the scalar reference
- * whole, as do the tails.
+ * A block holding a vector the fast path does not take (zero, NaN, Inf, or a
+ * squared length outside the normal float range) stops the kernel: encode.c
+ * hands it, and the tails, to the scalar reference.
  */
+
+/* Packed codes to little-endian words: bytes 0-3 in w0, bytes 4-5 (the
+ * 6-byte encodings) in w1. The 6-byte codes go through memory on every ISA;
+ * the others take the ISA's load_words and store_words. */
+KFN void k_load_words(size_t size, const unsigned char *in, vi *w0, vi *w1)
+{
+    uint32_t t0[W], t1[W];
+    int j;
+    if (size != 6) {
+        *w0 = load_words(size, in);
+        *w1 = I_ZERO();
+        return;
+    }
+    for (j = 0; j < W; j++) {
+        memcpy(&t0[j], in + 6 * j, 4);
+        t1[j] = (uint32_t)in[6 * j + 4] | (uint32_t)in[6 * j + 5] << 8;
+    }
+    *w0 = I_LOADU(t0);
+    *w1 = I_LOADU(t1);
+}
+
+KFN void k_store_words(size_t size, unsigned char *out, vi w0, vi w1)
+{
+    uint32_t t0[W], t1[W];
+    int j;
+    if (size != 6) {
+        store_words(size, out, w0);
+        return;
+    }
+    I_STOREU(t0, w0);
+    I_STOREU(t1, w1);
+    for (j = 0; j < W; j++) {
+        memcpy(out + 6 * j, &t0[j], 4);
+        memcpy(out + 6 * j + 4, &t1[j], 2);
+    }
+}
 
 #define ALL_LANES ((1 << W) - 1)
 
@@ -317,8 +353,8 @@ KFN_LOOP size_t k_encode_precise_pairs(tbn_encoding encoding, const void *normal
         if (!ok)
             break;
         k_oct_precise(2, p, e, m, c);
-        store_words(size, out + i * size, k_oct_pack(m, c[0]), I_SET1(0));
-        store_words(size, out + (i + W) * size, k_oct_pack(m, c[1]), I_SET1(0));
+        k_store_words(size, out + i * size, k_oct_pack(m, c[0]), I_SET1(0));
+        k_store_words(size, out + (i + W) * size, k_oct_pack(m, c[1]), I_SET1(0));
     }
     return i;
 }
@@ -340,7 +376,7 @@ KFN_LOOP size_t k_encode_loop(tbn_encoding encoding, const void *normals, size_t
         v_load3_strided(src, stride, &x, &y, &z);
         if (!k_encode_block(encoding, x, y, z, &w0, &w1))
             break;
-        store_words(size, out + i * size, w0, w1);
+        k_store_words(size, out + i * size, w0, w1);
     }
     return i;
 }
@@ -360,7 +396,7 @@ KFN_LOOP size_t k_decode_loop(tbn_encoding encoding, const unsigned char *in, si
         unsigned char *dst = (unsigned char *)normals + i * stride;
         vi w0, w1;
         vf d[3];
-        load_words(size, in + i * size, &w0, &w1);
+        k_load_words(size, in + i * size, &w0, &w1);
         k_decode_block(encoding, w0, w1, d);
         if (stride == 12) {
             v_store3(dst, d[0], d[1], d[2], streaming);

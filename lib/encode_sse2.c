@@ -12,38 +12,29 @@
 
 #include "simd_sse2.h"
 
-/* Packed codes to little-endian words (x86 is little-endian). */
-KFN void load_words(size_t size, const unsigned char *in, vi *w0, vi *w1)
+/* Codes of 2, 3 or 4 bytes to little-endian words (x86 is little-endian) and
+ * back; lib/encode_body.h does the 6-byte codes. */
+KFN vi load_words(size_t size, const unsigned char *in)
 {
-    uint32_t t0[W], t1[W];
+    uint32_t t0[W];
     int j;
-    *w1 = _mm_setzero_si128();
     switch (size) {
     case 4:
-        *w0 = _mm_loadu_si128((const __m128i *)(const void *)in);
-        return;
+        return _mm_loadu_si128((const __m128i *)(const void *)in);
     case 2:
-        *w0 = _mm_unpacklo_epi16(_mm_loadl_epi64((const __m128i *)(const void *)in), _mm_setzero_si128());
-        return;
+        return _mm_unpacklo_epi16(_mm_loadl_epi64((const __m128i *)(const void *)in), _mm_setzero_si128());
     case 3:
         for (j = 0; j < W; j++)
             t0[j] = (uint32_t)in[3 * j] | (uint32_t)in[3 * j + 1] << 8 | (uint32_t)in[3 * j + 2] << 16;
-        *w0 = _mm_loadu_si128((const __m128i *)(const void *)t0);
-        return;
+        return _mm_loadu_si128((const __m128i *)(const void *)t0);
     default:
-        for (j = 0; j < W; j++) {
-            memcpy(&t0[j], in + 6 * j, 4);
-            t1[j] = (uint32_t)in[6 * j + 4] | (uint32_t)in[6 * j + 5] << 8;
-        }
-        *w0 = _mm_loadu_si128((const __m128i *)(const void *)t0);
-        *w1 = _mm_loadu_si128((const __m128i *)(const void *)t1);
-        return;
+        return _mm_setzero_si128();
     }
 }
 
-KFN void store_words(size_t size, unsigned char *out, vi w0, vi w1)
+KFN void store_words(size_t size, unsigned char *out, vi w0)
 {
-    uint32_t t0[W], t1[W];
+    uint32_t t0[W];
     int j;
     switch (size) {
     case 4:
@@ -60,14 +51,6 @@ KFN void store_words(size_t size, unsigned char *out, vi w0, vi w1)
         _mm_storeu_si128((__m128i *)(void *)t0, w0);
         for (j = 0; j < W; j++)
             memcpy(out + 3 * j, &t0[j], 3);
-        return;
-    default:
-        _mm_storeu_si128((__m128i *)(void *)t0, w0);
-        _mm_storeu_si128((__m128i *)(void *)t1, w1);
-        for (j = 0; j < W; j++) {
-            memcpy(out + 6 * j, &t0[j], 4);
-            memcpy(out + 6 * j + 4, &t1[j], 2);
-        }
         return;
     }
 }

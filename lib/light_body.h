@@ -71,23 +71,7 @@ KFN_EXPORT size_t KNAME(tbni_light_kernel)(const tbni_mesh *m, const float *tang
         x = F_MUL(x, inv);
         y = F_MUL(y, inv);
         z = F_MUL(z, inv);
-        if (good == (1 << W) - 1) {
-            v_store3((unsigned char *)(out + 3 * i), x, y, z, 0);
-        } else {
-            float t[3][W];
-            int j;
-            F_STOREU(t[0], x);
-            F_STOREU(t[1], y);
-            F_STOREU(t[2], z);
-            for (j = 0; j < W; j++) {
-                if ((good >> j) & 1) {
-                    float o[3] = { t[0][j], t[1][j], t[2][j] };
-                    memcpy(out + 3 * (i + (size_t)j), o, sizeof o);
-                } else {
-                    redo[n_redo++] = i + (size_t)j;
-                }
-            }
-        }
+        v_store3_or_redo(out, i, x, y, z, good, redo, &n_redo);
     }
     *redo_count = n_redo;
     return i;

@@ -116,32 +116,6 @@ KFN vi v_gather_i32(const void *base, vi byte_offsets)
     return _mm256_i32gather_epi32((const int *)base, byte_offsets, 1);
 }
 
-KFN void v_load2_strided(const unsigned char *base, size_t stride, vf *u, vf *v)
-{
-    const float *f = (const float *)(const void *)base;
-    if (stride == 8) {
-        vf a = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(f)), _mm_loadu_ps(f + 8), 1);
-        vf b = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(f + 4)), _mm_loadu_ps(f + 12), 1);
-        *u = _mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0));
-        *v = _mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1));
-    } else if (stride <= INT32_MAX / W) {
-        __m256i offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32((int)stride));
-        *u = _mm256_i32gather_ps(f, offsets, 1);
-        *v = _mm256_i32gather_ps(f + 1, offsets, 1);
-    } else {
-        float t[2][W];
-        int j;
-        for (j = 0; j < W; j++) {
-            float p[2];
-            memcpy(p, base + (size_t)j * stride, sizeof p);
-            t[0][j] = p[0];
-            t[1][j] = p[1];
-        }
-        *u = _mm256_loadu_ps(t[0]);
-        *v = _mm256_loadu_ps(t[1]);
-    }
-}
-
 KFN vf F_RSQRT_NR(vf a)
 {
     vf r = _mm256_rsqrt_ps(a);
@@ -219,6 +193,8 @@ KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
     }
 }
 
+#include "simd_generic.h"
+
 /* Other strides gather, where the lanes' byte offsets fit the gather's
  * 32-bit indices. */
 KFN void v_load3_strided(const unsigned char *base, size_t stride, vf *x, vf *y, vf *z)
@@ -232,18 +208,24 @@ KFN void v_load3_strided(const unsigned char *base, size_t stride, vf *x, vf *y,
         *y = _mm256_i32gather_ps(f + 1, offsets, 1);
         *z = _mm256_i32gather_ps(f + 2, offsets, 1);
     } else {
-        float t[3][W];
-        int j;
-        for (j = 0; j < W; j++) {
-            float v[3];
-            memcpy(v, base + (size_t)j * stride, sizeof v);
-            t[0][j] = v[0];
-            t[1][j] = v[1];
-            t[2][j] = v[2];
-        }
-        *x = _mm256_loadu_ps(t[0]);
-        *y = _mm256_loadu_ps(t[1]);
-        *z = _mm256_loadu_ps(t[2]);
+        v_load3_lanes(base, stride, x, y, z);
+    }
+}
+
+KFN void v_load2_strided(const unsigned char *base, size_t stride, vf *u, vf *v)
+{
+    const float *f = (const float *)(const void *)base;
+    if (stride == 8) {
+        vf a = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(f)), _mm_loadu_ps(f + 8), 1);
+        vf b = _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(f + 4)), _mm_loadu_ps(f + 12), 1);
+        *u = _mm256_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+        *v = _mm256_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1));
+    } else if (stride <= INT32_MAX / W) {
+        __m256i offsets = _mm256_mullo_epi32(_mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7), _mm256_set1_epi32((int)stride));
+        *u = _mm256_i32gather_ps(f, offsets, 1);
+        *v = _mm256_i32gather_ps(f + 1, offsets, 1);
+    } else {
+        v_load2_lanes(base, stride, u, v);
     }
 }
 

@@ -125,6 +125,8 @@ KFN vf v_finite_or_zero(vf h)
     return _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(_mm512_sub_ps(h, h), _mm512_setzero_ps(), _CMP_EQ_OQ), h);
 }
 
+#include "simd_generic.h"
+
 #else
 #error "one SIMD vocabulary per translation unit"
 #endif

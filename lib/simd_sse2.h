@@ -156,28 +156,6 @@ KFN vi v_gather_i32(const void *base, vi byte_offsets)
     return _mm_castps_si128(v_gather_f32(base, byte_offsets));
 }
 
-/* W pairs (u, v) stride bytes apart (8 = packed) to one vector each. */
-KFN void v_load2_strided(const unsigned char *base, size_t stride, vf *u, vf *v)
-{
-    if (stride == 8) {
-        const float *f = (const float *)(const void *)base;
-        vf a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 4);
-        *u = _mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0));
-        *v = _mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1));
-    } else {
-        float t[2][W];
-        int j;
-        for (j = 0; j < W; j++) {
-            float p[2];
-            memcpy(p, base + (size_t)j * stride, sizeof p);
-            t[0][j] = p[0];
-            t[1][j] = p[1];
-        }
-        *u = _mm_loadu_ps(t[0]);
-        *v = _mm_loadu_ps(t[1]);
-    }
-}
-
 /* SSE2 has no 32-bit integer abs, sign or max: shifts and masks. */
 KFN vi I_ABS(vi v)
 {
@@ -280,24 +258,28 @@ KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
     }
 }
 
+#include "simd_generic.h"
+
 /* W triples stride bytes apart (12 = packed) to one vector per component. */
 KFN void v_load3_strided(const unsigned char *base, size_t stride, vf *x, vf *y, vf *z)
 {
     if (stride == 12) {
         v_load3(base, x, y, z);
     } else {
-        float t[3][W];
-        int j;
-        for (j = 0; j < W; j++) {
-            float v[3];
-            memcpy(v, base + (size_t)j * stride, sizeof v);
-            t[0][j] = v[0];
-            t[1][j] = v[1];
-            t[2][j] = v[2];
-        }
-        *x = _mm_loadu_ps(t[0]);
-        *y = _mm_loadu_ps(t[1]);
-        *z = _mm_loadu_ps(t[2]);
+        v_load3_lanes(base, stride, x, y, z);
+    }
+}
+
+/* W pairs (u, v) stride bytes apart (8 = packed) to one vector each. */
+KFN void v_load2_strided(const unsigned char *base, size_t stride, vf *u, vf *v)
+{
+    if (stride == 8) {
+        const float *f = (const float *)(const void *)base;
+        vf a = _mm_loadu_ps(f), b = _mm_loadu_ps(f + 4);
+        *u = _mm_shuffle_ps(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+        *v = _mm_shuffle_ps(a, b, _MM_SHUFFLE(3, 1, 3, 1));
+    } else {
+        v_load2_lanes(base, stride, u, v);
     }
 }
 

@@ -1,0 +1,61 @@
+/*
+ * The parts of the kernel vocabulary written over the vocabulary itself, the
+ * same for every ISA: lane-by-lane fallbacks and the store of a vector whose
+ * failed lanes go to the redo list. Included at the end of lib/simd_sse2.h,
+ * simd_avx2.h and simd_avx512.h, after W, vf, F_LOADU and F_STOREU exist.
+ */
+
+/* W triples stride bytes apart, one at a time (any stride). */
+KFN void v_load3_lanes(const unsigned char *base, size_t stride, vf *x, vf *y, vf *z)
+{
+    float t[3][W];
+    int j;
+    for (j = 0; j < W; j++) {
+        float v[3];
+        memcpy(v, base + (size_t)j * stride, sizeof v);
+        t[0][j] = v[0];
+        t[1][j] = v[1];
+        t[2][j] = v[2];
+    }
+    *x = F_LOADU(t[0]);
+    *y = F_LOADU(t[1]);
+    *z = F_LOADU(t[2]);
+}
+
+/* W pairs stride bytes apart, one at a time (any stride). */
+KFN void v_load2_lanes(const unsigned char *base, size_t stride, vf *u, vf *v)
+{
+    float t[2][W];
+    int j;
+    for (j = 0; j < W; j++) {
+        float p[2];
+        memcpy(p, base + (size_t)j * stride, sizeof p);
+        t[0][j] = p[0];
+        t[1][j] = p[1];
+    }
+    *u = F_LOADU(t[0]);
+    *v = F_LOADU(t[1]);
+}
+
+/* W triples to out (packed, any alignment) where bit j of good is set, item
+ * first + j; the others are left untouched and appended to redo. */
+KFN void v_store3_or_redo(float *out, size_t first, vf x, vf y, vf z, int good, size_t *redo, size_t *n_redo)
+{
+    float t[3][W];
+    int j;
+    if (good == (1 << W) - 1) {
+        v_store3((unsigned char *)(out + 3 * first), x, y, z, 0);
+        return;
+    }
+    F_STOREU(t[0], x);
+    F_STOREU(t[1], y);
+    F_STOREU(t[2], z);
+    for (j = 0; j < W; j++) {
+        if ((good >> j) & 1) {
+            float o[3] = { t[0][j], t[1][j], t[2][j] };
+            memcpy(out + 3 * (first + (size_t)j), o, sizeof o);
+        } else {
+            redo[(*n_redo)++] = first + (size_t)j;
+        }
+    }
+}
