@@ -179,20 +179,6 @@ KFN void v_interleave3(vf x, vf y, vf z, vf out[3])
     out[2] = _mm256_blend_ps(_mm256_blend_ps(px, py, V_MASK_036), pz, V_MASK_147);
 }
 
-KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
-{
-    float *f = (float *)(void *)p;
-    vf out[3];
-    int k;
-    v_interleave3(x, y, z, out);
-    for (k = 0; k < 3; k++) {
-        if (streaming)
-            _mm256_stream_ps(f + W * k, out[k]);
-        else
-            _mm256_storeu_ps(f + W * k, out[k]);
-    }
-}
-
 #include "simd_generic.h"
 
 /* Other strides gather, where the lanes' byte offsets fit the gather's

@@ -96,6 +96,7 @@ KFN void v_store_interleaved32(unsigned char *out, vi a, vi b)
 }
 
 /* Four triples per 128-bit quarter, as lib/simd_sse2.h interleaves them. */
+#define TBNI_V_OWN_STORE3 1
 KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
 {
     int q;

@@ -2,8 +2,28 @@
  * The parts of the kernel vocabulary written over the vocabulary itself, the
  * same for every ISA: lane-by-lane fallbacks and the store of a vector whose
  * failed lanes go to the redo list. Included at the end of lib/simd_sse2.h,
- * simd_avx2.h and simd_avx512.h, after W, vf, F_LOADU and F_STOREU exist.
+ * simd_avx2.h and simd_avx512.h, after the types, the F_ operations and
+ * v_interleave3 exist (a vocabulary with its own v_store3 defines
+ * TBNI_V_OWN_STORE3 and needs no v_interleave3).
  */
+
+#if !defined(TBNI_V_OWN_STORE3)
+/* W packed triples from one vector per component; streaming: non-temporal
+ * stores, p then W * 4-byte aligned. */
+KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
+{
+    float *f = (float *)(void *)p;
+    vf out[3];
+    int k;
+    v_interleave3(x, y, z, out);
+    for (k = 0; k < 3; k++) {
+        if (streaming)
+            F_STREAM(f + W * k, out[k]);
+        else
+            F_STOREU(f + W * k, out[k]);
+    }
+}
+#endif
 
 /* W triples stride bytes apart, one at a time (any stride). */
 KFN void v_load3_lanes(const unsigned char *base, size_t stride, vf *x, vf *y, vf *z)

@@ -242,22 +242,6 @@ KFN void v_interleave3(vf x, vf y, vf z, vf out[3])
     out[2] = _mm_shuffle_ps(v, v, _MM_SHUFFLE(1, 3, 2, 0));
 }
 
-/* W packed triples from one vector per component; streaming: non-temporal
- * stores, p then W * 4-byte aligned. */
-KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
-{
-    float *f = (float *)(void *)p;
-    vf out[3];
-    int k;
-    v_interleave3(x, y, z, out);
-    for (k = 0; k < 3; k++) {
-        if (streaming)
-            _mm_stream_ps(f + W * k, out[k]);
-        else
-            _mm_storeu_ps(f + W * k, out[k]);
-    }
-}
-
 #include "simd_generic.h"
 
 /* W triples stride bytes apart (12 = packed) to one vector per component. */
