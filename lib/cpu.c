@@ -33,11 +33,6 @@ const char *tbni_level_name(tbni_level level)
     }
 }
 
-bool tbni_have_avx2(void)
-{
-    return tbni_level_have(TBNI_LEVEL_AVX2) == TBNI_LEVEL_AVX2;
-}
-
 const char *tbni_simd_name(void)
 {
     switch (tbni_level_have(TBNI_LEVEL_BEST)) {

@@ -55,8 +55,6 @@
 
 /* ---- CPU features (lib/cpu.c) ---- */
 
-/* tbni_level_have(TBNI_LEVEL_AVX2) == TBNI_LEVEL_AVX2. */
-bool tbni_have_avx2(void);
 /* The SIMD path this build takes on this CPU, for reports: "scalar", "sse2", ... */
 const char *tbni_simd_name(void);
 

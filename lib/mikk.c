@@ -30,7 +30,7 @@
  *      welded to them (a per-vertex table instead of the reference's O(N^2)
  *      search), or (1, 0, 0, -1).
  * Stage 2 and the per-corner part of 5 run as one pass of SIMD kernels
- * (lib/mikk_kernel.c). Every float operation is the reference's, in its
+ * (lib/mikk_body.h). Every float operation is the reference's, in its
  * order and precision (no contraction into fused multiply-adds; the corner
  * angle is (float)acos((double)cos) from an exact-rounding polynomial), so
  * results agree bit for bit.
