@@ -37,18 +37,21 @@
 #endif
 
 /* The kernel levels, in the order dispatch tries them downwards. A module's
- * test seam takes the highest level it may use; TBNI_LEVEL_BEST is whatever
- * this build and this CPU run fastest. */
+ * test seam takes the highest level it may use. TBNI_LEVEL_BEST, what the
+ * public functions ask for, is the fastest level this build and this CPU
+ * have: AVX-512 only where the CPU runs 512-bit operations at full width. */
 typedef enum tbni_level {
     TBNI_LEVEL_SCALAR = 0,
     TBNI_LEVEL_SSE2,
     TBNI_LEVEL_AVX2,
     TBNI_LEVEL_AVX512,
-    TBNI_LEVEL_BEST = TBNI_LEVEL_AVX512
+    TBNI_LEVEL_BEST
 } tbni_level;
 
 /* The highest level this build and this CPU both have, capped at `at_most`
- * (lib/cpu.c). A kernel of level L may run where tbni_level_have(L) >= L. */
+ * (lib/cpu.c), or for TBNI_LEVEL_BEST the fastest of them. A kernel of level
+ * L may run where tbni_level_have(L) == L, which is how the tests find every
+ * level to compare. */
 tbni_level tbni_level_have(tbni_level at_most);
 
 /* The name of a level, for reports and test messages. */
