@@ -416,8 +416,9 @@ tbn_status tbn_height_to_normal_rows(const tbn_image *height, const tbn_height_o
  * along T and B.
  *   height: as for tbn_height_to_normal (R8, R16 or R32F, else TBN_E_FORMAT).
  *   options: NULL for the defaults; out-of-range values: TBN_E_RANGE.
- *   u, v: any finite values (wrapped as the wrap modes say); NaN or Inf:
- *     TBN_E_RANGE.
+ *   u, v: any finite values (wrapped as the wrap modes say; as in
+ *     tbn_sample_bilinear, texel coordinates are clamped to +-2^40 texels
+ *     first); NaN or Inf: TBN_E_RANGE.
  *   bu, bv: non-NULL (TBN_E_NULL); written only on TBN_OK.
  * Costs four filter evaluations; thread-safe. */
 tbn_status tbn_height_bump(const tbn_image *height, const tbn_height_options *options, float u, float v,
