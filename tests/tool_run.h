@@ -94,7 +94,7 @@ static void write_png_or_die(const char *name, unsigned char *data, uint32_t w, 
     p.layout.height = h;
     p.layout.channels = channels;
     p.layout.bit_depth = depth;
-    ck_assert_msg(cli_png_write_pixels(f, name, &p, error, sizeof error) == 0, "%s", error);
+    ck_assert_msg(cli_png_write_pixels(f, name, &p, NULL, NULL, error, sizeof error) == 0, "%s", error);
     ck_assert_int_eq(fclose(f), 0);
 }
 

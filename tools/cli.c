@@ -494,6 +494,12 @@ void cli_progress_add(cli_progress *progress, uint64_t done)
     pthread_mutex_unlock(&progress_lock);
 }
 
+void cli_progress_row(void *progress, uint32_t rows)
+{
+    (void)rows;
+    cli_progress_add((cli_progress *)progress, 1);
+}
+
 void cli_progress_end(cli_progress *progress)
 {
     if (!progress->enabled || !progress->shown)

@@ -151,6 +151,9 @@ void cli_progress_begin(cli_progress *progress, const char *label, uint64_t tota
 void cli_progress_add(cli_progress *progress, uint64_t done);
 /* Ends the line if one was shown. */
 void cli_progress_end(cli_progress *progress);
+/* A PNG writer's progress callback (context: a cli_progress) that counts
+ * one unit a row. */
+void cli_progress_row(void *progress, uint32_t rows);
 
 /* The number of online cores, at least 1. */
 unsigned cli_online_cores(void);

@@ -63,16 +63,6 @@ typedef struct convert_job {
     cli_progress progress;
 } convert_job;
 
-static unsigned code_at(const unsigned char *pixels, size_t index, unsigned bit_depth)
-{
-    if (bit_depth == 16) {
-        uint16_t v;
-        memcpy(&v, pixels + 2 * index, 2);
-        return v;
-    }
-    return pixels[index];
-}
-
 static void store_code(unsigned char *pixels, size_t index, unsigned bit_depth, unsigned value)
 {
     if (bit_depth == 16) {
@@ -132,15 +122,15 @@ static int convert_rows(void *context, uint32_t row_begin, uint32_t row_end)
             for (c = 0; c < out->channels; c++) {
                 unsigned value;
                 if (c == 3)
-                    value = job->keep_alpha ? rescale_alpha(code_at(src, x * 4 + 3, in->bit_depth), in->bit_depth,
+                    value = job->keep_alpha ? rescale_alpha(cli_png_sample(src, x * 4 + 3, in->bit_depth), in->bit_depth,
                                                             out->bit_depth)
                                             : max;
                 else if (c == 2 && job->format->stored_channels == 2)
                     value = 0;
                 else if (job->recode)
-                    value = code_at(encoded, x * 3 + c, out->bit_depth);
+                    value = cli_png_sample(encoded, x * 3 + c, out->bit_depth);
                 else
-                    value = code_at(src, x * in->channels + c, in->bit_depth);
+                    value = cli_png_sample(src, x * in->channels + c, in->bit_depth);
                 /* Negating the signed value 2c/max - 1 gives exactly max - c. */
                 if (c == 1 && job->settings->flip_green)
                     value = max - value;
@@ -152,19 +142,6 @@ static int convert_rows(void *context, uint32_t row_begin, uint32_t row_end)
     free(normals);
     free(encoded);
     return y == row_end ? 0 : 1;
-}
-
-static const unsigned char *out_source(void *context, uint32_t y, unsigned char *buffer)
-{
-    const convert_job *job = (const convert_job *)context;
-    (void)buffer;
-    return job->out.data + cli_png_row_bytes(&job->out.layout) * y;
-}
-
-static void written_rows(void *context, uint32_t rows)
-{
-    (void)rows;
-    cli_progress_add(&((convert_job *)context)->progress, 1);
 }
 
 static int convert_one(void *context, const char *in_path, const char *out_path)
@@ -195,7 +172,7 @@ static int convert_one(void *context, const char *in_path, const char *out_path)
          * blue that is zero everywhere marks a two-channel map. */
         job.two_channel = 1;
         for (i = 0; i < n && job.two_channel; i++)
-            if (code_at(job.in.data, i * job.in.layout.channels + 2, job.in.layout.bit_depth) != 0)
+            if (cli_png_sample(job.in.data, i * job.in.layout.channels + 2, job.in.layout.bit_depth) != 0)
                 job.two_channel = 0;
     }
     job.format = settings->to;
@@ -222,7 +199,7 @@ static int convert_one(void *context, const char *in_path, const char *out_path)
         goto done;
     }
     cli_pixels_free(&job.in);
-    if (cli_png_write(out.file, out_path, &job.out.layout, out_source, &job, written_rows, error, sizeof error) !=
+    if (cli_png_write_pixels(out.file, out_path, &job.out, cli_progress_row, &job.progress, error, sizeof error) !=
         0) {
         r = cli_fail("%s", error);
         goto done;

@@ -143,16 +143,6 @@ static int height_begin(void *context, const cli_png_layout *layout, char *error
     return 0;
 }
 
-static double sample_at(const unsigned char *row, size_t index, unsigned bit_depth)
-{
-    if (bit_depth == 16) {
-        uint16_t v;
-        memcpy(&v, row + 2 * index, 2);
-        return v;
-    }
-    return row[index];
-}
-
 /* A PNG row into the height field: one channel as stored, or colour through
  * its luminance (Rec. 709 weights on the stored values, in [0, 1]). */
 static void height_row(void *context, uint32_t y, const unsigned char *row)
@@ -166,9 +156,9 @@ static void height_row(void *context, uint32_t y, const unsigned char *row)
         float *out = (float *)job->height.pixels + width * y;
         for (x = 0; x < width; x++) {
             const size_t base = x * in->channels;
-            out[x] = (float)((0.2126 * sample_at(row, base, in->bit_depth) +
-                              0.7152 * sample_at(row, base + 1, in->bit_depth) +
-                              0.0722 * sample_at(row, base + 2, in->bit_depth)) / max);
+            out[x] = (float)((0.2126 * (double)cli_png_sample(row, base, in->bit_depth) +
+                              0.7152 * (double)cli_png_sample(row, base + 1, in->bit_depth) +
+                              0.0722 * (double)cli_png_sample(row, base + 2, in->bit_depth)) / max);
         }
     } else {
         unsigned char *out = (unsigned char *)job->height.pixels + width * bytes * y;

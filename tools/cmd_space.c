@@ -141,19 +141,6 @@ static int convert_rows(void *context, uint32_t row_begin, uint32_t row_end)
     return 0;
 }
 
-static const unsigned char *out_source(void *context, uint32_t y, unsigned char *buffer)
-{
-    const space_job *job = (const space_job *)context;
-    (void)buffer;
-    return job->out.data + cli_png_row_bytes(&job->out.layout) * y;
-}
-
-static void written_rows(void *context, uint32_t rows)
-{
-    (void)rows;
-    cli_progress_add(&((space_job *)context)->progress, 1);
-}
-
 static int space_one(void *context, const char *in_path, const char *out_path)
 {
     const space_settings *settings = (const space_settings *)context;
@@ -221,7 +208,7 @@ static int space_one(void *context, const char *in_path, const char *out_path)
     free(job.texels);
     job.texels = NULL;
     cli_pixels_free(&job.in);
-    if (cli_png_write(out.file, out_path, &job.out.layout, out_source, &job, written_rows, error, sizeof error) !=
+    if (cli_png_write_pixels(out.file, out_path, &job.out, cli_progress_row, &job.progress, error, sizeof error) !=
         0) {
         r = cli_fail("%s", error);
         goto done;

@@ -422,7 +422,7 @@ static int write_png(const char *dir, const char *name, const cli_pixels *pixels
     snprintf(path, sizeof path, "%s/%s", dir, name);
     if (cli_output_open(&out, path) != 0)
         return -1;
-    if (cli_png_write_pixels(out.file, path, pixels, error, sizeof error) != 0) {
+    if (cli_png_write_pixels(out.file, path, pixels, NULL, NULL, error, sizeof error) != 0) {
         cli_output_abort(&out);
         cli_fail("%s", error);
         return -1;

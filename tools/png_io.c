@@ -253,18 +253,36 @@ int cli_png_write(FILE *file, const char *name, const cli_png_layout *layout, cl
     return 0;
 }
 
+/* A whole image as a row source, with the caller's progress callback. */
+typedef struct pixels_job {
+    const cli_pixels *pixels;
+    void (*progress_rows)(void *context, uint32_t rows);
+    void *progress_context;
+} pixels_job;
+
 static const unsigned char *pixels_source(void *context, uint32_t y, unsigned char *buffer)
 {
-    const cli_pixels *p = (const cli_pixels *)context;
+    const cli_pixels *pixels = ((const pixels_job *)context)->pixels;
     (void)buffer;
-    return p->data + (size_t)y * cli_png_row_bytes(&p->layout);
+    return pixels->data + cli_png_row_bytes(&pixels->layout) * y;
 }
 
-int cli_png_write_pixels(FILE *file, const char *name, const cli_pixels *pixels, char *error,
+static void pixels_progress(void *context, uint32_t rows)
+{
+    const pixels_job *job = (const pixels_job *)context;
+    if (job->progress_rows)
+        job->progress_rows(job->progress_context, rows);
+}
+
+int cli_png_write_pixels(FILE *file, const char *name, const cli_pixels *pixels,
+                         void (*progress_rows)(void *context, uint32_t rows), void *progress_context, char *error,
                          size_t error_size)
 {
-    return cli_png_write(file, name, &pixels->layout, pixels_source, (void *)(uintptr_t)pixels, NULL, error,
-                         error_size);
+    pixels_job job;
+    job.pixels = pixels;
+    job.progress_rows = progress_rows;
+    job.progress_context = progress_context;
+    return cli_png_write(file, name, &pixels->layout, pixels_source, &job, pixels_progress, error, error_size);
 }
 
 void cli_pixels_free(cli_pixels *pixels)

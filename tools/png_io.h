@@ -6,6 +6,7 @@
 
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
 #include <stdio.h>
 
 /* The layout of a PNG as the command sees it: channels 1 (gray), 2 (gray,
@@ -57,9 +58,22 @@ int cli_png_write(FILE *file, const char *name, const cli_png_layout *layout, cl
                   void *context, void (*progress_rows)(void *context, uint32_t rows), char *error,
                   size_t error_size);
 
-/* Writes a whole image to file. */
-int cli_png_write_pixels(FILE *file, const char *name, const cli_pixels *pixels, char *error,
+/* Writes a whole image to file; progress_rows as for cli_png_write (it gets
+ * progress_context). */
+int cli_png_write_pixels(FILE *file, const char *name, const cli_pixels *pixels,
+                         void (*progress_rows)(void *context, uint32_t rows), void *progress_context, char *error,
                          size_t error_size);
+
+/* Sample index of a row or image of bit_depth 8 or 16 (host order). */
+static inline unsigned cli_png_sample(const unsigned char *pixels, size_t index, unsigned bit_depth)
+{
+    if (bit_depth == 16) {
+        uint16_t v;
+        memcpy(&v, pixels + 2 * index, 2);
+        return v;
+    }
+    return pixels[index];
+}
 
 void cli_pixels_free(cli_pixels *pixels);
 
