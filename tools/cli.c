@@ -494,6 +494,16 @@ void cli_progress_add(cli_progress *progress, uint64_t done)
     pthread_mutex_unlock(&progress_lock);
 }
 
+int cli_output_finish(cli_output *out, int r, cli_progress *progress)
+{
+    if (r == 0)
+        r = cli_output_commit(out);
+    else
+        cli_output_abort(out);
+    cli_progress_end(progress);
+    return r;
+}
+
 void cli_progress_row(void *progress, uint32_t rows)
 {
     (void)rows;

@@ -151,6 +151,10 @@ void cli_progress_begin(cli_progress *progress, const char *label, uint64_t tota
 void cli_progress_add(cli_progress *progress, uint64_t done);
 /* Ends the line if one was shown. */
 void cli_progress_end(cli_progress *progress);
+/* A command's last step on its output: commits it when r is 0 (returning
+ * cli_output_commit's result), else removes the temporary file and returns
+ * r; ends progress's line either way. */
+int cli_output_finish(cli_output *out, int r, cli_progress *progress);
 /* A PNG writer's progress callback (context: a cli_progress) that counts
  * one unit a row. */
 void cli_progress_row(void *progress, uint32_t rows);

@@ -199,16 +199,10 @@ static int convert_one(void *context, const char *in_path, const char *out_path)
         goto done;
     }
     cli_pixels_free(&job.in);
-    if (cli_png_write_pixels(out.file, out_path, &job.out, cli_progress_row, &job.progress, error, sizeof error) !=
-        0) {
+    if (cli_png_write_pixels(out.file, out_path, &job.out, cli_progress_row, &job.progress, error, sizeof error) != 0)
         r = cli_fail("%s", error);
-        goto done;
-    }
-    r = cli_output_commit(&out);
 done:
-    if (r != 0)
-        cli_output_abort(&out);
-    cli_progress_end(&job.progress);
+    r = cli_output_finish(&out, r, &job.progress);
     cli_pixels_free(&job.in);
     cli_pixels_free(&job.out);
     return r;

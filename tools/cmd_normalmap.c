@@ -238,15 +238,10 @@ static int normalmap_one(void *context, const char *in_path, const char *out_pat
     layout.height = job.normal.height;
     layout.channels = settings->format->png_channels;
     layout.bit_depth = settings->format->bit_depth;
-    if (cli_png_write(out.file, out_path, &layout, normal_source, &job, written_rows, error, sizeof error) != 0) {
+    if (cli_png_write(out.file, out_path, &layout, normal_source, &job, written_rows, error, sizeof error) != 0)
         r = cli_fail("%s", error);
-        goto done;
-    }
-    r = cli_output_commit(&out);
 done:
-    if (r != 0)
-        cli_output_abort(&out);
-    cli_progress_end(&job.progress);
+    r = cli_output_finish(&out, r, &job.progress);
     free(job.height.pixels);
     free(job.normal.pixels);
     return r;
