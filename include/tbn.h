@@ -19,6 +19,7 @@
  *   8. Surfaces, texel maps and normal-map spaces
  *                                tbn_surface_point, tbn_texel_map, tbn_texel_dilate,
  *                                tbn_object_to_tangent_map, tbn_tangent_to_object_map
+ *   9. Ray casting               tbn_bvh_size, tbn_bvh_build, tbn_bvh_raycast
  *
  * Conventions shared by every function (doc/conventions.md draws them):
  *   - Vectors are float arrays: float v[3]; tangents float t[4], xyz then w = +1 or -1.
@@ -850,6 +851,75 @@ tbn_status tbn_object_to_tangent_map(const tbn_surface *surface, const tbn_texel
 tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel *texels,
                                      const tbn_image *tangent_map, tbn_green green, tbn_image *object_map,
                                      uint32_t row_begin, uint32_t row_end);
+
+/* ======================================================================
+ * 9. Ray casting
+ * ====================================================================== */
+
+/* The bytes tbn_bvh_build needs for a mesh's BVH: at most 127 + 104 n for n
+ * triangles (a header, alignment padding, up to 2n - 1 nodes of 32 bytes and
+ * a 40-byte copy of each triangle's corners). Depends only on the triangle
+ * count (index_count / 3, or vertex_count / 3 without indices); nothing is
+ * read through the pointers. Returns 0 when mesh is NULL, the mesh has more
+ * than 2^31 - 1 triangles, or the size overflows size_t. */
+size_t tbn_bvh_size(const tbn_mesh *mesh);
+
+/* Builds a bounding volume hierarchy over a mesh's triangles in the caller's
+ * memory, for tbn_bvh_raycast. The BVH holds its own copy of every corner
+ * (the float positions bit for bit) and of the triangle indices, so the mesh
+ * may be freed or changed afterwards. Allocates nothing.
+ * A binary tree built top-down by the surface area heuristic over 32 bins of
+ * triangle centroids along the widest axis, leaves of at most 8 triangles;
+ * a node SAH cannot split, and every node below depth 64, is split at the
+ * middle of its triangle range, so the depth is at most 98 and the build time
+ * O(n log n) for any input. The result depends only on the triangles (the
+ * same bytes for the same mesh on every run).
+ * Triangles with a NaN or Inf coordinate are left out (no ray hits them);
+ * zero-area triangles are kept and never hit.
+ * Uses the mesh's positions and indices; normals and texcoords are ignored.
+ *   bvh: at least tbn_bvh_size(mesh) bytes, any alignment; it must not
+ *     overlap the mesh's arrays. The built BVH may be copied (memcpy) to
+ *     memory whose address has the same remainder modulo 4 and used there.
+ * Returns TBN_E_NULL when mesh, positions or bvh is NULL; TBN_E_RANGE for a
+ * bad stride or span, a corner count that is not a multiple of 3, an index
+ * at or past vertex_count, a mesh tbn_bvh_size refuses, or bvh_size smaller
+ * than tbn_bvh_size(mesh). Everything is checked before anything is
+ * written. Reentrant: builds of different BVHs may run at once. */
+tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size);
+
+/* A ray's hit: the triangle's index in the mesh the BVH was built from, the
+ * ray parameter t, and the barycentric weights of the triangle's corners 1
+ * and 2 at the hit (corner 0 weighs 1 - b1 - b2), ready for
+ * tbn_surface_point. */
+typedef struct tbn_hit {
+    uint32_t triangle;
+    float    t, b1, b2;
+} tbn_hit;
+
+/* The nearest hit of the ray origin + t * direction with t in
+ * [t_min, t_max], on either face of a triangle. Returns 1 and writes *hit on
+ * a hit, 0 on a miss (hit untouched).
+ * The ray-triangle test is watertight (Woop, Benthin and Wald, "Watertight
+ * Ray/Triangle Intersection", JCGT 2013), evaluated in double precision on
+ * the float corners: a ray through an edge or a vertex shared by triangles
+ * of a closed mesh hits at least one of them, and no triangle's size (huge or
+ * tiny, any finite float) makes it overflow. Points on a triangle's edges
+ * and corners count as on it; a ray in a triangle's plane does not hit it.
+ * t is the hit's parameter rounded to float (direction need not be unit, t
+ * is in its units); the range test and the choice of the nearest use that
+ * float t, and between triangles at the same t the lowest index wins, so the
+ * answer is that of testing every triangle in turn. b1 and b2 are rounded to
+ * float and lie in [0, 1] up to rounding.
+ * A miss, not an error: a NaN or Inf component of origin or direction, a
+ * zero direction, a NaN t_min or t_max, t_min > t_max, and a hit whose t
+ * rounds to Inf. t_min may be negative or -Inf and t_max Inf.
+ * Returns -TBN_E_NULL (a negative value) when bvh, origin, direction or hit
+ * is NULL, and -TBN_E_RANGE when bvh does not hold a BVH that tbn_bvh_build
+ * built (checked by its header), writing nothing.
+ * Reentrant and read-only on bvh: any number of threads may cast rays into
+ * one BVH at once. */
+int tbn_bvh_raycast(const void *bvh, const float origin[3], const float direction[3],
+                    float t_min, float t_max, tbn_hit *hit);
 
 #ifdef __cplusplus
 }
