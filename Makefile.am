@@ -114,6 +114,9 @@ endif
 if HAVE_NVTT
 bench_tbn_bench_LDADD += -lnvtt
 endif
+if HAVE_EMBREE
+bench_tbn_bench_LDADD += -lembree3
+endif
 if HAVE_ASSIMP
 bench_tbn_bench_LDADD += $(ASSIMP_LIBS)
 endif

@@ -111,21 +111,37 @@ AS_IF([test "x$tbn_have_cxx" = xyes && test "x$enable_bench" != xno], [
   LIBS=$tbn_save_LIBS
   AC_LANG_POP([C++])
 ])
+# Embree 3 (the ray-casting peer) has a C interface: looked for with the C
+# compiler, linked into tbn-bench only.
+tbn_have_embree=no
+AS_IF([test "x$enable_bench" != xno], [
+  tbn_save_LIBS=$LIBS
+  LIBS="-lembree3 $tbn_save_LIBS"
+  AC_LINK_IFELSE([AC_LANG_PROGRAM([[#include <embree3/rtcore.h>]],
+                   [[RTCDevice d = rtcNewDevice("threads=1"); rtcReleaseDevice(d);]])],
+                 [tbn_have_embree=yes], [:])
+  LIBS=$tbn_save_LIBS
+])
 PKG_CHECK_MODULES([ASSIMP], [assimp], [tbn_found_assimp=yes], [tbn_found_assimp=no])
 AM_CONDITIONAL([HAVE_ASSIMP_TOOL], [test "x$tbn_found_assimp" = xyes])
 AS_IF([test "x$tbn_found_assimp" = xyes && test "x$tbn_have_cxx" = xyes && test "x$enable_bench" != xno],
       [tbn_have_assimp=yes])
 AC_MSG_CHECKING([for meshoptimizer (bench peer)])
 AC_MSG_RESULT([$tbn_have_meshopt])
+AC_MSG_CHECKING([for Embree 3 (bench peer)])
+AC_MSG_RESULT([$tbn_have_embree])
 AC_MSG_CHECKING([for NVIDIA Texture Tools (bench peer)])
 AC_MSG_RESULT([$tbn_have_nvtt])
 AM_CONDITIONAL([HAVE_MESHOPT], [test "x$tbn_have_meshopt" = xyes])
 AM_CONDITIONAL([HAVE_NVTT], [test "x$tbn_have_nvtt" = xyes])
+AM_CONDITIONAL([HAVE_EMBREE], [test "x$tbn_have_embree" = xyes])
 AM_CONDITIONAL([HAVE_ASSIMP], [test "x$tbn_have_assimp" = xyes])
 AS_IF([test "x$tbn_have_meshopt" = xyes],
       [AC_DEFINE([TBN_HAVE_MESHOPT], [1], [Define to 1 to bench against meshoptimizer.])])
 AS_IF([test "x$tbn_have_nvtt" = xyes],
       [AC_DEFINE([TBN_HAVE_NVTT], [1], [Define to 1 to bench against NVIDIA Texture Tools.])])
+AS_IF([test "x$tbn_have_embree" = xyes],
+      [AC_DEFINE([TBN_HAVE_EMBREE], [1], [Define to 1 to bench against Embree 3.])])
 AS_IF([test "x$tbn_have_assimp" = xyes],
       [AC_DEFINE([TBN_HAVE_ASSIMP], [1], [Define to 1 to bench against Assimp.])])
 
@@ -162,5 +178,5 @@ AC_MSG_NOTICE([
   tbn command:  $tbn_have_png (libpng), tbn space $tbn_found_assimp (Assimp)
   make check:   $tbn_have_check (Check)
   bench:        $enable_bench
-  bench peers:  meshoptimizer $tbn_have_meshopt, NVTT $tbn_have_nvtt, Assimp $tbn_have_assimp, mikktspace.c $tbn_have_mikktspace
+  bench peers:  meshoptimizer $tbn_have_meshopt, NVTT $tbn_have_nvtt, Embree $tbn_have_embree, Assimp $tbn_have_assimp, mikktspace.c $tbn_have_mikktspace
 ])
