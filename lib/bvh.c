@@ -72,16 +72,18 @@ typedef struct cbounds {
     double lo[3], hi[3];
 } cbounds;
 
-static void centroid(const tbni_bvh_triangle *t, double c[3])
+/* A triangle while the tree is built: its box and its index in the mesh.
+ * The corners are copied into the records once the order is final. */
+typedef struct bref {
+    float lo[3], hi[3];
+    uint32_t id, pad;
+} bref;
+
+static void centroid(const bref *t, double c[3])
 {
-    int k;
-    for (k = 0; k < 3; k++) {
-        float a = t->v[0][k], b = t->v[1][k], d = t->v[2][k];
-        float lo = a < b ? a : b, hi = a < b ? b : a;
-        lo = d < lo ? d : lo;
-        hi = d > hi ? d : hi;
-        c[k] = 0.5 * ((double)lo + (double)hi);
-    }
+    c[0] = 0.5 * ((double)t->lo[0] + (double)t->hi[0]);
+    c[1] = 0.5 * ((double)t->lo[1] + (double)t->hi[1]);
+    c[2] = 0.5 * ((double)t->lo[2] + (double)t->hi[2]);
 }
 
 static void box_empty(float lo[3], float hi[3])
@@ -91,17 +93,6 @@ static void box_empty(float lo[3], float hi[3])
         lo[k] = FLT_MAX;
         hi[k] = -FLT_MAX;
     }
-}
-
-static void box_grow_triangle(float lo[3], float hi[3], const tbni_bvh_triangle *t)
-{
-    int j, k;
-    for (j = 0; j < 3; j++)
-        for (k = 0; k < 3; k++) {
-            float x = t->v[j][k];
-            lo[k] = x < lo[k] ? x : lo[k];
-            hi[k] = x > hi[k] ? x : hi[k];
-        }
 }
 
 static void box_grow_box(float lo[3], float hi[3], const float blo[3], const float bhi[3])
@@ -150,14 +141,14 @@ static double half_area(const float lo[3], const float hi[3])
 }
 
 /* Bounds of records [b, e), boxes and centroids. */
-static void range_bounds(const tbni_bvh_triangle *tri, size_t b, size_t e, float lo[3], float hi[3], cbounds *cb)
+static void range_bounds(const bref *tri, size_t b, size_t e, float lo[3], float hi[3], cbounds *cb)
 {
     size_t i;
     double c[3];
     box_empty(lo, hi);
     cb_empty(cb);
     for (i = b; i < e; i++) {
-        box_grow_triangle(lo, hi, &tri[i]);
+        box_grow_box(lo, hi, tri[i].lo, tri[i].hi);
         centroid(&tri[i], c);
         cb_grow(cb, c);
     }
@@ -169,13 +160,13 @@ typedef struct bin {
     size_t count;
 } bin;
 
-static unsigned bin_of(double c, double cmin, double scale)
+static unsigned bin_of(double c, double cmin, double scale, unsigned nb)
 {
     double x = (c - cmin) * scale;
     if (!(x > 0.0))
         return 0;
-    if (x >= (double)(TBNI_BVH_BINS - 1))
-        return TBNI_BVH_BINS - 1;
+    if (x >= (double)(nb - 1))
+        return nb - 1;
     return (unsigned)x;
 }
 
@@ -188,14 +179,14 @@ typedef struct build_item {
 /* Splits records [b, e) of a node with centroid bounds cb by binned SAH
  * along the longest centroid axis. Returns false when SAH keeps it a leaf
  * (or cannot split); else the split index and the children's bounds. */
-static bool sah_split(tbni_bvh_triangle *tri, const tbni_bvh_node *node, size_t b, size_t e, const cbounds *cb,
+static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, const cbounds *cb,
                       size_t *mid, float lo[2][3], float hi[2][3], cbounds ccb[2])
 {
     bin bins[TBNI_BVH_BINS];
     double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, scale, cmin, leaf_cost, c[3];
     size_t right_count[TBNI_BVH_BINS], count = e - b, i, j, left_n, right_n;
     float rlo[3], rhi[3], llo[3], lhi[3];
-    unsigned best = 0, k, axis = 0;
+    unsigned best = 0, k, axis = 0, nb;
     for (k = 0; k < 3; k++)
         if (cb->hi[k] - cb->lo[k] > extent) {
             extent = cb->hi[k] - cb->lo[k];
@@ -203,9 +194,12 @@ static bool sah_split(tbni_bvh_triangle *tri, const tbni_bvh_node *node, size_t 
         }
     if (!(extent > 0.0))
         return false;
+    /* As many bins as triangles up to TBNI_BVH_BINS (at least 4): small
+     * nodes, the most numerous, do not pay for empty bins. */
+    nb = count < 4 ? 4u : (count < TBNI_BVH_BINS ? (unsigned)count : TBNI_BVH_BINS);
     cmin = cb->lo[axis];
-    scale = (double)TBNI_BVH_BINS / extent;
-    for (k = 0; k < TBNI_BVH_BINS; k++) {
+    scale = (double)nb / extent;
+    for (k = 0; k < nb; k++) {
         box_empty(bins[k].lo, bins[k].hi);
         cb_empty(&bins[k].cb);
         bins[k].count = 0;
@@ -213,17 +207,17 @@ static bool sah_split(tbni_bvh_triangle *tri, const tbni_bvh_node *node, size_t 
     for (i = b; i < e; i++) {
         bin *bn;
         centroid(&tri[i], c);
-        bn = &bins[bin_of(c[axis], cmin, scale)];
+        bn = &bins[bin_of(c[axis], cmin, scale, nb)];
         bn->count++;
-        box_grow_triangle(bn->lo, bn->hi, &tri[i]);
+        box_grow_box(bn->lo, bn->hi, tri[i].lo, tri[i].hi);
         cb_grow(&bn->cb, c);
     }
     /* right_count[k], right_area[k]: bins k + 1 and above. */
     box_empty(rlo, rhi);
     right_n = 0;
-    right_count[TBNI_BVH_BINS - 1] = 0;
-    right_area[TBNI_BVH_BINS - 1] = 0.0;
-    for (k = TBNI_BVH_BINS - 1; k > 0; k--) {
+    right_count[nb - 1] = 0;
+    right_area[nb - 1] = 0.0;
+    for (k = nb - 1; k > 0; k--) {
         box_grow_box(rlo, rhi, bins[k].lo, bins[k].hi);
         right_n += bins[k].count;
         right_count[k - 1] = right_n;
@@ -231,7 +225,7 @@ static bool sah_split(tbni_bvh_triangle *tri, const tbni_bvh_node *node, size_t 
     }
     box_empty(llo, lhi);
     left_n = 0;
-    for (k = 0; k + 1 < TBNI_BVH_BINS; k++) {
+    for (k = 0; k + 1 < nb; k++) {
         double cost;
         box_grow_box(llo, lhi, bins[k].lo, bins[k].hi);
         left_n += bins[k].count;
@@ -254,10 +248,10 @@ static bool sah_split(tbni_bvh_triangle *tri, const tbni_bvh_node *node, size_t 
     j = e;
     while (i < j) {
         centroid(&tri[i], c);
-        if (bin_of(c[axis], cmin, scale) <= best) {
+        if (bin_of(c[axis], cmin, scale, nb) <= best) {
             i++;
         } else {
-            tbni_bvh_triangle t = tri[i];
+            bref t = tri[i];
             tri[i] = tri[--j];
             tri[j] = t;
         }
@@ -267,7 +261,7 @@ static bool sah_split(tbni_bvh_triangle *tri, const tbni_bvh_node *node, size_t 
     box_empty(lo[1], hi[1]);
     cb_empty(&ccb[0]);
     cb_empty(&ccb[1]);
-    for (k = 0; k < TBNI_BVH_BINS; k++) {
+    for (k = 0; k < nb; k++) {
         unsigned side = k <= best ? 0u : 1u;
         if (bins[k].count == 0)
             continue;
@@ -292,7 +286,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     tbn_status status;
     unsigned char *base, *data;
     tbni_bvh_node *nodes;
-    tbni_bvh_triangle *tri;
+    bref *tri;
     build_item stack[TBNI_BVH_MAX_DEPTH + 4];
     size_t need, n, kept = 0, i, sp = 0, node_count = 0, max_nodes;
     uint32_t depth = 0;
@@ -316,21 +310,29 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     data += (64 - (uintptr_t)data % 64) % 64;
     max_nodes = n ? 2 * n - 1 : 0;
     nodes = (tbni_bvh_node *)(void *)data;
-    /* Records first at their final place (after the largest node array);
-     * they are moved down once the node count is known. */
-    tri = (tbni_bvh_triangle *)(void *)(data + max_nodes * sizeof(tbni_bvh_node));
+    /* The boxes first, where the records will be (after the largest node
+     * array): 32 bytes a triangle where a record takes 40. */
+    tri = (bref *)(void *)(data + max_nodes * sizeof(tbni_bvh_node));
     for (i = 0; i < n; i++) {
-        tbni_bvh_triangle t;
-        int j;
+        float v[3][3];
+        bref r;
+        int j, k;
         bool finite = true;
         for (j = 0; j < 3; j++) {
-            tbni_load3(m.positions, m.positions_stride, tbni_corner_vertex(&m, 3 * i + (size_t)j), t.v[j]);
-            finite = finite && tbni_isfinite3(t.v[j]);
+            tbni_load3(m.positions, m.positions_stride, tbni_corner_vertex(&m, 3 * i + (size_t)j), v[j]);
+            finite = finite && tbni_isfinite3(v[j]);
         }
         if (!finite)
             continue;
-        t.id = (uint32_t)i;
-        tri[kept++] = t;
+        for (k = 0; k < 3; k++) {
+            float a = v[0][k], b = v[1][k], d = v[2][k];
+            float lo = a < b ? a : b, hi = a < b ? b : a;
+            r.lo[k] = d < lo ? d : lo;
+            r.hi[k] = d > hi ? d : hi;
+        }
+        r.id = (uint32_t)i;
+        r.pad = 0;
+        tri[kept++] = r;
     }
 
     if (kept > 0) {
@@ -396,9 +398,24 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
             }
         }
     }
-    /* The records follow the nodes actually made. */
-    if (node_count < max_nodes && kept > 0)
-        memmove(data + node_count * sizeof(tbni_bvh_node), tri, kept * sizeof(tbni_bvh_triangle));
+    /* The records, in leaf order, from the last down: record i (40 bytes at
+     * 40 i) covers only boxes at and after i, already read. Then they move
+     * to follow the nodes actually made. */
+    {
+        unsigned char *records = (unsigned char *)(void *)tri;
+        for (i = kept; i-- > 0;) {
+            tbni_bvh_triangle t;
+            int j;
+            memset(&t, 0, sizeof t);
+            t.id = tri[i].id;
+            for (j = 0; j < 3; j++)
+                tbni_load3(m.positions, m.positions_stride, tbni_corner_vertex(&m, 3 * (size_t)t.id + (size_t)j),
+                           t.v[j]);
+            memcpy(records + i * sizeof t, &t, sizeof t);
+        }
+        if (node_count < max_nodes && kept > 0)
+            memmove(data + node_count * sizeof(tbni_bvh_node), records, kept * sizeof(tbni_bvh_triangle));
+    }
 
     memset(&h, 0, sizeof h);
     h.magic = TBNI_BVH_MAGIC;
@@ -446,7 +463,7 @@ void tbni_bvh_ray_setup(const float origin[3], const float direction[3], tbni_bv
     ray->sz = 1.0 / ray->d[kz];
 }
 
-int tbni_bvh_triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1, float *b2)
+static inline int triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1, float *b2)
 {
     const int kx = ray->kx, ky = ray->ky, kz = ray->kz;
     double a[3], b[3], c[3], ax, ay, bx, by, cx, cy, u, vv, w, det, az, bz, cz, t;
@@ -480,13 +497,18 @@ int tbni_bvh_triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *
     return 1;
 }
 
+int tbni_bvh_triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1, float *b2)
+{
+    return triangle_test(ray, v, t_out, b1, b2);
+}
+
 /* The box margin, relative: far above the double rounding of the slab test
  * and of the triangle test's t, and above the float rounding of t. */
 #define BOX_MARGIN (1.0 / 1048576.0)
 
 /* Whether the ray meets the box at some t in [t_lo, t_hi]; *near receives the
- * entry t (widened). */
-static bool box_hit(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
+ * entry t (widened). Rays with a zero direction component take this path. */
+static bool box_hit_slow(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
 {
     double tn = -HUGE_VAL, tf = HUGE_VAL;
     int k;
@@ -517,6 +539,33 @@ static bool box_hit(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t_lo, 
     return true;
 }
 
+/* The same without branches, for rays with no zero direction component:
+ * near[k] and far[k] index the box's six floats (lo then hi) by the sign of
+ * the direction. */
+static inline bool box_hit(const tbni_bvh_ray *r, const unsigned near_i[3], const unsigned far_i[3],
+                           const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
+{
+    float b[6]; /* lo[3] then hi[3] */
+    double x0, x1, y0, y1, z0, z1, tn, tf;
+    if (r->zero_axes)
+        return box_hit_slow(r, n, t_lo, t_hi, near);
+    memcpy(b, n, sizeof b);
+    x0 = ((double)b[near_i[0]] - r->o[0]) * r->inv[0];
+    x1 = ((double)b[far_i[0]] - r->o[0]) * r->inv[0];
+    y0 = ((double)b[near_i[1]] - r->o[1]) * r->inv[1];
+    y1 = ((double)b[far_i[1]] - r->o[1]) * r->inv[1];
+    z0 = ((double)b[near_i[2]] - r->o[2]) * r->inv[2];
+    z1 = ((double)b[far_i[2]] - r->o[2]) * r->inv[2];
+    tn = x0 > y0 ? x0 : y0;
+    tn = z0 > tn ? z0 : tn;
+    tf = x1 < y1 ? x1 : y1;
+    tf = z1 < tf ? z1 : tf;
+    tn -= fabs(tn) * BOX_MARGIN;
+    tf += fabs(tf) * BOX_MARGIN;
+    *near = tn;
+    return tn <= tf && tf >= t_lo && tn <= t_hi;
+}
+
 typedef struct stack_item {
     uint32_t node;
     double near;
@@ -533,17 +582,24 @@ static int raycast_scalar(const tbni_bvh_view *view, const float origin[3], cons
     double near;
     const tbni_bvh_node *nodes = view->nodes;
 
+    unsigned near_i[3], far_i[3];
+    int k;
+
     if (view->header.node_count == 0)
         return 0;
     tbni_bvh_ray_setup(origin, direction, &ray);
-    if (!box_hit(&ray, &nodes[0], (double)t_min, (double)t_max, &near))
+    for (k = 0; k < 3; k++) {
+        near_i[k] = ray.inv[k] < 0.0 ? 3u + (unsigned)k : (unsigned)k;
+        far_i[k] = ray.inv[k] < 0.0 ? (unsigned)k : 3u + (unsigned)k;
+    }
+    if (!box_hit(&ray, near_i, far_i, &nodes[0], (double)t_min, (double)t_max, &near))
         return 0;
     for (;;) {
         const tbni_bvh_node *n = &nodes[node];
         if (n->count == 0) {
             double near0, near1;
-            bool h0 = box_hit(&ray, &nodes[n->first], (double)t_min, (double)best_t, &near0);
-            bool h1 = box_hit(&ray, &nodes[n->first + 1], (double)t_min, (double)best_t, &near1);
+            bool h0 = box_hit(&ray, near_i, far_i, &nodes[n->first], (double)t_min, (double)best_t, &near0);
+            bool h1 = box_hit(&ray, near_i, far_i, &nodes[n->first + 1], (double)t_min, (double)best_t, &near1);
             if (h0 && h1) {
                 if (near0 <= near1) {
                     stack[sp].node = n->first + 1;
@@ -565,7 +621,7 @@ static int raycast_scalar(const tbni_bvh_view *view, const float origin[3], cons
             for (i = n->first; i < n->first + n->count; i++) {
                 const tbni_bvh_triangle *t = &view->triangles[i];
                 float tt, b1, b2;
-                if (!tbni_bvh_triangle_test(&ray, (const float(*)[3])t->v, &tt, &b1, &b2))
+                if (!triangle_test(&ray, (const float(*)[3])t->v, &tt, &b1, &b2))
                     continue;
                 if (!(tt >= t_min && tt <= best_t) || !isfinite(tt))
                     continue;

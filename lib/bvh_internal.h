@@ -52,6 +52,9 @@ typedef struct tbni_bvh_node {
     uint32_t first, count;
 } tbni_bvh_node;
 
+/* The box is read as six consecutive floats. */
+_Static_assert(sizeof(tbni_bvh_node) == 32 && offsetof(tbni_bvh_node, hi) == 12, "tbni_bvh_node layout");
+
 typedef struct tbni_bvh_triangle {
     float v[3][3];
     uint32_t id;
