@@ -12,7 +12,8 @@
 #include "tbn.h"
 
 enum { EC_SEG_U = 24, EC_SEG_V = 12, EC_VERTS = (EC_SEG_U + 1) * (EC_SEG_V + 1),
-       EC_INDICES = EC_SEG_U * EC_SEG_V * 6, EC_MAP = 48, EC_NORMALS = 257, EC_ENCODINGS = 12 };
+       EC_INDICES = EC_SEG_U * EC_SEG_V * 6, EC_MAP = 48, EC_NORMALS = 257, EC_ENCODINGS = 12,
+       EC_BVH_BYTES = 128 + 104 * (EC_INDICES / 3), EC_RAYS = 257 };
 
 typedef struct every_input {
     float positions[EC_VERTS * 3], normals[EC_VERTS * 3], texcoords[EC_VERTS * 2];
@@ -20,6 +21,7 @@ typedef struct every_input {
     uint8_t height8[EC_MAP * EC_MAP];
     float height32[EC_MAP * EC_MAP];
     float unit_normals[EC_NORMALS * 3];
+    unsigned char bvh[EC_BVH_BYTES]; /* the sphere's, shared by every thread's rays */
 } every_input;
 
 typedef struct every_output {
@@ -42,6 +44,8 @@ typedef struct every_output {
     float surface_point[12];
     uint8_t tangent_map[EC_MAP * EC_MAP * 4];
     uint8_t object_map[EC_MAP * EC_MAP * 4];
+    tbn_hit hits[2][EC_RAYS]; /* into the shared BVH, and into the thread's own */
+    int hit[2][EC_RAYS];
 } every_output;
 
 static inline void every_input_build(every_input *in)
@@ -77,6 +81,15 @@ static inline void every_input_build(every_input *in)
         in->unit_normals[3 * k] = (float)(r * cos(a));
         in->unit_normals[3 * k + 1] = (float)(r * sin(a));
         in->unit_normals[3 * k + 2] = (float)z;
+    }
+    {
+        tbn_mesh mesh;
+        memset(&mesh, 0, sizeof mesh);
+        mesh.positions = in->positions;
+        mesh.vertex_count = EC_VERTS;
+        mesh.indices = in->indices;
+        mesh.index_count = EC_INDICES;
+        (void)tbn_bvh_build(&mesh, in->bvh, sizeof in->bvh);
     }
 }
 
@@ -175,14 +188,29 @@ static inline void every_call(const every_input *in, every_output *out, void *sc
         out->status[s++] = tbn_tangent_to_object_map(&surface, out->texels, &tangent, TBN_GREEN_DOWN, &object, 0,
                                                      EC_MAP);
     }
+    {
+        /* Rays from points inside the sphere along the unit normals, into the
+         * shared BVH and into one built in scratch. */
+        int k, b;
+        (void)tbn_bvh_size(&mesh);
+        out->status[s++] = tbn_bvh_build(&mesh, scratch, scratch_size);
+        for (b = 0; b < 2; b++)
+            for (k = 0; k < EC_RAYS; k++) {
+                const float *d = in->unit_normals + 3 * k;
+                float o[3] = { 0.3f * d[1], -0.2f * d[2], 0.1f * d[0] };
+                out->hit[b][k] = tbn_bvh_raycast(b ? scratch : (const void *)in->bvh, o, d, 0.0f, INFINITY,
+                                                 &out->hits[b][k]);
+            }
+    }
 }
 
 static inline size_t every_scratch_size(const every_input *in)
 {
     const tbn_mesh mesh = every_mesh(in);
     size_t a = tbn_vertex_tangents_scratch_size(EC_VERTS), b = tbn_mikk_scratch_size(&mesh);
-    size_t c = tbn_texel_dilate_scratch_size(EC_MAP, EC_MAP);
+    size_t c = tbn_texel_dilate_scratch_size(EC_MAP, EC_MAP), d = tbn_bvh_size(&mesh);
     a = a > b ? a : b;
+    a = a > d ? a : d;
     return a > c ? a : c;
 }
 

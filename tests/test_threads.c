@@ -51,6 +51,12 @@ START_TEST(threads_agree_with_one_thread)
     for (s = 0; s < 64; s++)
         ck_assert_msg(reference.status[s] == TBN_OK, "call %d gave %s", s,
                       tbn_status_string((tbn_status)reference.status[s]));
+    /* Rays from inside the closed sphere all hit, the same in both BVHs. */
+    for (s = 0; s < EC_RAYS; s++) {
+        ck_assert_int_eq(reference.hit[0][s], 1);
+        ck_assert_int_eq(reference.hit[1][s], 1);
+        ck_assert(memcmp(&reference.hits[0][s], &reference.hits[1][s], sizeof(tbn_hit)) == 0);
+    }
 
     for (i = 0; i < THREADS; i++) {
         workers[i].scratch_size = scratch_size;
