@@ -122,15 +122,6 @@ static void cb_grow(cbounds *c, const double p[3])
     }
 }
 
-static void cb_union(cbounds *c, const cbounds *o)
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        c->lo[k] = o->lo[k] < c->lo[k] ? o->lo[k] : c->lo[k];
-        c->hi[k] = o->hi[k] > c->hi[k] ? o->hi[k] : c->hi[k];
-    }
-}
-
 /* Half the surface area, in double (no overflow for float boxes). */
 static double half_area(const float lo[3], const float hi[3])
 {
@@ -156,7 +147,6 @@ static void range_bounds(const bref *tri, size_t b, size_t e, float lo[3], float
 
 typedef struct bin {
     float lo[3], hi[3];
-    cbounds cb;
     size_t count;
 } bin;
 
@@ -201,16 +191,14 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
     scale = (double)nb / extent;
     for (k = 0; k < nb; k++) {
         box_empty(bins[k].lo, bins[k].hi);
-        cb_empty(&bins[k].cb);
         bins[k].count = 0;
     }
+    /* Binning needs the centroid along the axis only; the children's
+     * centroid bounds are gathered by the partition below. */
     for (i = b; i < e; i++) {
-        bin *bn;
-        centroid(&tri[i], c);
-        bn = &bins[bin_of(c[axis], cmin, scale, nb)];
+        bin *bn = &bins[bin_of(0.5 * ((double)tri[i].lo[axis] + (double)tri[i].hi[axis]), cmin, scale, nb)];
         bn->count++;
         box_grow_box(bn->lo, bn->hi, tri[i].lo, tri[i].hi);
-        cb_grow(&bn->cb, c);
     }
     /* right_count[k], right_area[k]: bins k + 1 and above. */
     box_empty(rlo, rhi);
@@ -243,15 +231,20 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
     leaf_cost = half_area(node->lo, node->hi) * (double)count;
     if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= half_area(node->lo, node->hi) + best_cost)
         return false;
-    /* Partition in place: bins <= best to the left. */
+    /* Partition in place: bins <= best to the left (the same expression of
+     * the centroid as in the binning, so the same bins). */
+    cb_empty(&ccb[0]);
+    cb_empty(&ccb[1]);
     i = b;
     j = e;
     while (i < j) {
         centroid(&tri[i], c);
         if (bin_of(c[axis], cmin, scale, nb) <= best) {
+            cb_grow(&ccb[0], c);
             i++;
         } else {
             bref t = tri[i];
+            cb_grow(&ccb[1], c);
             tri[i] = tri[--j];
             tri[j] = t;
         }
@@ -259,14 +252,11 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
     *mid = i;
     box_empty(lo[0], hi[0]);
     box_empty(lo[1], hi[1]);
-    cb_empty(&ccb[0]);
-    cb_empty(&ccb[1]);
     for (k = 0; k < nb; k++) {
         unsigned side = k <= best ? 0u : 1u;
         if (bins[k].count == 0)
             continue;
         box_grow_box(lo[side], hi[side], bins[k].lo, bins[k].hi);
-        cb_union(&ccb[side], &bins[k].cb);
     }
     return true;
 }
