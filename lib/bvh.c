@@ -427,8 +427,8 @@ void tbni_bvh_ray_setup(const float origin[3], const float direction[3], tbni_bv
     double best = -1.0;
     ray->zero_axes = 0;
     for (k = 0; k < 3; k++) {
-        ray->o[k] = origin[k];
-        ray->d[k] = direction[k];
+        ray->o[k] = (double)origin[k];
+        ray->d[k] = (double)direction[k];
         if (direction[k] == 0.0f) {
             ray->inv[k] = 0.0;
             ray->zero_axes |= 1u << k;
