@@ -908,8 +908,12 @@ typedef struct tbn_hit {
  * t is the hit's parameter rounded to float (direction need not be unit, t
  * is in its units); the range test and the choice of the nearest use that
  * float t, and between triangles at the same t the lowest index wins, so the
- * answer is that of testing every triangle in turn. b1 and b2 are rounded to
- * float and lie in [0, 1] up to rounding.
+ * answer is that of testing every triangle in turn. A hit counts only where
+ * its float t lies in the ray's slab interval through the triangle's
+ * bounding box, each end widened by 2^-20 of its magnitude: this rejects the
+ * meaningless hits that rounding can give a triangle far smaller than its
+ * distance from the origin, and changes nothing else. b1 and b2 are rounded
+ * to float and lie in [0, 1] up to rounding.
  * A miss, not an error: a NaN or Inf component of origin or direction, a
  * zero direction, a NaN t_min or t_max, t_min > t_max, and a hit whose t
  * rounds to Inf. t_min may be negative or -Inf and t_max Inf.

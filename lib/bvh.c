@@ -556,6 +556,57 @@ static inline bool box_hit(const tbni_bvh_ray *r, const unsigned near_i[3], cons
     return tn <= tf && tf >= t_lo && tn <= t_hi;
 }
 
+/* The ray's interval through a box, widened as box_hit widens it; false
+ * when a zero direction component leaves the ray outside the box's slab. */
+static bool box_interval(const tbni_bvh_ray *r, const float lo[3], const float hi[3], double *tn_out,
+                         double *tf_out)
+{
+    double tn = -HUGE_VAL, tf = HUGE_VAL;
+    int k;
+    for (k = 0; k < 3; k++) {
+        double t0, t1;
+        if (r->zero_axes & (1u << k)) {
+            if (r->o[k] < (double)lo[k] || r->o[k] > (double)hi[k])
+                return false;
+            continue;
+        }
+        t0 = ((double)lo[k] - r->o[k]) * r->inv[k];
+        t1 = ((double)hi[k] - r->o[k]) * r->inv[k];
+        if (r->inv[k] < 0.0) {
+            double s = t0;
+            t0 = t1;
+            t1 = s;
+        }
+        tn = t0 > tn ? t0 : tn;
+        tf = t1 < tf ? t1 : tf;
+    }
+    *tn_out = tn - fabs(tn) * BOX_MARGIN;
+    *tf_out = tf + fabs(tf) * BOX_MARGIN;
+    return true;
+}
+
+/* A hit counts only where its float t lies in the ray's interval through
+ * the triangle's own box (widened as the nodes' are). That rejects the
+ * meaningless hits that rounding can give a triangle far smaller than its
+ * distance from the ray origin, and, since every node box holds its
+ * triangles' boxes, no node around an accepted hit is ever skipped. */
+static bool hit_in_triangle_box(const tbni_bvh_ray *r, const float v[3][3], float t)
+{
+    float lo[3], hi[3];
+    double tn, tf;
+    int k;
+    for (k = 0; k < 3; k++) {
+        float a = v[0][k], b = v[1][k], c = v[2][k];
+        lo[k] = a < b ? a : b;
+        hi[k] = a < b ? b : a;
+        lo[k] = c < lo[k] ? c : lo[k];
+        hi[k] = c > hi[k] ? c : hi[k];
+    }
+    if (!box_interval(r, lo, hi, &tn, &tf))
+        return false;
+    return tn <= (double)t && (double)t <= tf;
+}
+
 typedef struct stack_item {
     uint32_t node;
     double near;
@@ -616,6 +667,8 @@ static int raycast_scalar(const tbni_bvh_view *view, const float origin[3], cons
                 if (!(tt >= t_min && tt <= best_t) || !isfinite(tt))
                     continue;
                 if (tt == best_t && t->id >= best_id)
+                    continue;
+                if (!hit_in_triangle_box(&ray, (const float(*)[3])t->v, tt))
                     continue;
                 best_t = tt;
                 best_id = t->id;

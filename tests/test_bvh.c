@@ -231,6 +231,32 @@ static int woop(const double o[3], const double d[3], const float *v0, const flo
     return 1;
 }
 
+/* The rule the library states: a hit counts only where its float t lies in
+ * the ray's slab interval through the triangle's bounding box, each end
+ * widened by 2^-20 of its magnitude (zero direction components: the origin
+ * must lie within that axis's extent). */
+static int in_box(const double o[3], const double d[3], const float *v0, const float *v1, const float *v2, float t)
+{
+    double tn = -HUGE_VAL, tf = HUGE_VAL;
+    int k;
+    for (k = 0; k < 3; k++) {
+        double lo = fmin(fmin(v0[k], v1[k]), v2[k]), hi = fmax(fmax(v0[k], v1[k]), v2[k]), inv, a, b;
+        if (d[k] == 0.0) {
+            if (o[k] < lo || o[k] > hi)
+                return 0;
+            continue;
+        }
+        inv = 1.0 / d[k];
+        a = (lo - o[k]) * inv;
+        b = (hi - o[k]) * inv;
+        tn = fmax(tn, fmin(a, b));
+        tf = fmin(tf, fmax(a, b));
+    }
+    tn -= fabs(tn) / 1048576.0;
+    tf += fabs(tf) / 1048576.0;
+    return tn <= t && t <= tf;
+}
+
 static int brute(const soup *s, const float o[3], const float d[3], float t_min, float t_max, tbn_hit *hit)
 {
     double od[3] = { o[0], o[1], o[2] }, dd[3] = { d[0], d[1], d[2] };
@@ -254,6 +280,8 @@ static int brute(const soup *s, const float o[3], const float d[3], float t_min,
             continue;
         tf = (float)t;
         if (!isfinite(tf) || tf < t_min || tf > best || (found && tf == best))
+            continue;
+        if (!in_box(od, dd, v[0], v[1], v[2], tf))
             continue;
         best = tf;
         found = 1;
@@ -910,6 +938,92 @@ START_TEST(validation)
 }
 END_TEST
 
+/* Arrays at odd byte addresses (positions, indices and the BVH itself) give
+ * the same answers as aligned ones. */
+START_TEST(unaligned_arrays)
+{
+    uint64_t rng = 21;
+    soup s;
+    void *bvh;
+    unsigned char *pos, *idx, *buf;
+    size_t size, i;
+    tbn_mesh m;
+    random_soup(&s, 600, 0.3, &rng);
+    bvh = build(&s, &size);
+    pos = (unsigned char *)malloc(s.nv * 12 + 1);
+    idx = (unsigned char *)malloc(s.ni * 4 + 3);
+    buf = (unsigned char *)malloc(size + 1);
+    memcpy(pos + 1, s.p, s.nv * 12);
+    memcpy(idx + 3, s.ix, s.ni * 4);
+    m = mesh_of(&s);
+    m.positions = (const float *)(const void *)(pos + 1);
+    m.indices = (const uint32_t *)(const void *)(idx + 3);
+    ASSERT_STATUS(tbn_bvh_build(&m, buf + 1, size), TBN_OK);
+    for (i = 0; i < 3000; i++) {
+        unsigned char ray[25];
+        float o[3], d[3];
+        tbn_hit a, b;
+        int k, ra, rb;
+        for (k = 0; k < 3; k++)
+            o[k] = (float)(test_rand_unit(&rng) * 3.0 - 1.0);
+        random_direction(&rng, d);
+        memcpy(ray + 1, o, 12);
+        memcpy(ray + 13, d, 12);
+        ra = tbn_bvh_raycast(bvh, o, d, 0.0f, INFINITY, &a);
+        rb = tbn_bvh_raycast(buf + 1, (const float *)(const void *)(ray + 1), (const float *)(const void *)(ray + 13),
+                             0.0f, INFINITY, &b);
+        ck_assert_int_eq(ra, rb);
+        if (ra == 1)
+            ck_assert(memcmp(&a, &b, sizeof a) == 0);
+    }
+    free(pos);
+    free(idx);
+    free(buf);
+    free(bvh);
+    soup_free(&s);
+}
+END_TEST
+
+/* Inputs that make SAH peel one triangle a level (sizes and positions in a
+ * geometric series) still build within the depth bound, quickly, and answer
+ * as the brute force does. */
+START_TEST(geometric_series_is_depth_bounded)
+{
+    uint64_t rng = 8;
+    soup s;
+    void *bvh;
+    size_t n = 6000, i;
+    tbni_bvh_view v;
+    soup_alloc(&s, 3 * n, 3 * n);
+    for (i = 0; i < n; i++) {
+        double x = pow(2.0, (double)(i % 200) - 100.0) * (1.0 + (double)i / (double)n);
+        float t[9] = { (float)x, 0, 0, (float)(x * 1.5), 0, 0, (float)x, (float)(x * 0.5), (float)(x * 0.01) };
+        size_t k;
+        memcpy(s.p + 9 * i, t, sizeof t);
+        for (k = 0; k < 3; k++)
+            s.ix[3 * i + k] = (uint32_t)(3 * i + k);
+    }
+    bvh = build(&s, NULL);
+    check_tree(bvh, n);
+    ck_assert(tbni_bvh_view_of(bvh, &v));
+    ck_assert_uint_le(v.header.depth, TBNI_BVH_MAX_DEPTH);
+    for (i = 0; i < 3000; i++) {
+        double x = pow(2.0, (double)(i % 200) - 100.0) * 1.2;
+        float o[3] = { (float)x, (float)(x * 0.1), -1.0f }, d[3];
+        random_direction(&rng, d);
+        d[2] = fabsf(d[2]) + 0.1f;
+        same_answer(bvh, &s, o, d, 0.0f, INFINITY);
+        o[2] = (float)(x * 0.001);
+        d[0] = 0.0f;
+        d[1] = 0.0f;
+        d[2] = -1.0f;
+        same_answer(bvh, &s, o, d, -INFINITY, INFINITY);
+    }
+    free(bvh);
+    soup_free(&s);
+}
+END_TEST
+
 static Suite *bvh_suite(void)
 {
     Suite *s = suite_create("bvh");
@@ -928,6 +1042,8 @@ static Suite *bvh_suite(void)
     tcase_add_test(limits, degenerate_huge_and_tiny);
     tcase_add_test(limits, empty_meshes);
     tcase_add_test(limits, validation);
+    tcase_add_test(limits, unaligned_arrays);
+    tcase_add_test(limits, geometric_series_is_depth_bounded);
     suite_add_tcase(s, core);
     suite_add_tcase(s, limits);
     return s;
