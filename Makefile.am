@@ -114,10 +114,14 @@ endif
 if HAVE_NVTT
 bench_tbn_bench_LDADD += -lnvtt
 endif
+if HAVE_EMBREE
+bench_tbn_bench_LDADD += -lembree3
+endif
 if HAVE_ASSIMP
 bench_tbn_bench_LDADD += $(ASSIMP_LIBS)
 endif
 include mk/texel.am
+include mk/bvh.am
 
 # The CMake package: lib/cmake/tbn/tbnConfig.cmake and its version file,
 # written at install time so that they name the folders really installed to
