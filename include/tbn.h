@@ -918,9 +918,9 @@ typedef struct tbn_hit {
  * A miss, not an error: a NaN or Inf component of origin or direction, a
  * zero direction, a NaN t_min or t_max, t_min > t_max, and a hit whose t
  * rounds to Inf. t_min may be negative or -Inf and t_max Inf.
- * Returns -TBN_E_NULL (a negative value) when bvh, origin, direction or hit
- * is NULL, and -TBN_E_RANGE when bvh does not hold a BVH that tbn_bvh_build
- * built (checked by its header), writing nothing.
+ * Also 0, writing nothing, when bvh, origin, direction or hit is NULL or bvh
+ * does not hold a BVH that tbn_bvh_build built (checked by its header): a
+ * caller that tests the result for truth never reads an unwritten hit.
  * Reentrant and read-only on bvh: any number of threads may cast rays into
  * one BVH at once. */
 int tbn_bvh_raycast(const void *bvh, const float origin[3], const float direction[3],

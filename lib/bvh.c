@@ -705,10 +705,10 @@ int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3]
     tbn_hit h;
     int r;
     (void)level; /* the scalar reference is the only kernel */
-    if (!bvh || !origin || !direction || !hit)
-        return -(int)TBN_E_NULL;
-    if (!tbni_bvh_view_of(bvh, &view))
-        return -(int)TBN_E_RANGE;
+    /* A miss, as API users test the result for truth: no error value that
+     * reads as a hit. */
+    if (!bvh || !origin || !direction || !hit || !tbni_bvh_view_of(bvh, &view))
+        return 0;
     tbni_getf(o, origin, 3);
     tbni_getf(d, direction, 3);
     if (!tbni_isfinite3(o) || !tbni_isfinite3(d) || (d[0] == 0.0f && d[1] == 0.0f && d[2] == 0.0f))
