@@ -118,6 +118,7 @@ if HAVE_ASSIMP
 bench_tbn_bench_LDADD += $(ASSIMP_LIBS)
 endif
 include mk/texel.am
+include mk/mip.am
 
 # The CMake package: lib/cmake/tbn/tbnConfig.cmake and its version file,
 # written at install time so that they name the folders really installed to

@@ -81,5 +81,6 @@ void bench_mikk(bench_ctx *ctx);
 void bench_height(bench_ctx *ctx);
 void bench_encode(bench_ctx *ctx);
 void bench_texel(bench_ctx *ctx);
+void bench_mip(bench_ctx *ctx);
 
 #endif

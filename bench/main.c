@@ -17,6 +17,7 @@ static const bench_module modules[] = {
     { "height", bench_height },
     { "encode", bench_encode },
     { "texel", bench_texel },
+    { "mip", bench_mip },
 };
 
 static void cpu_name(char *out, size_t n)

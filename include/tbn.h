@@ -19,6 +19,8 @@
  *   8. Surfaces, texel maps and normal-map spaces
  *                                tbn_surface_point, tbn_texel_map, tbn_texel_dilate,
  *                                tbn_object_to_tangent_map, tbn_tangent_to_object_map
+ *   9. Normal-map mip levels and blending
+ *                                tbn_normal_mip, tbn_blend_normal, tbn_blend_normal_maps
  *
  * Conventions shared by every function (doc/conventions.md draws them):
  *   - Vectors are float arrays: float v[3]; tangents float t[4], xyz then w = +1 or -1.
@@ -850,6 +852,82 @@ tbn_status tbn_object_to_tangent_map(const tbn_surface *surface, const tbn_texel
 tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel *texels,
                                      const tbn_image *tangent_map, tbn_green green, tbn_image *object_map,
                                      uint32_t row_begin, uint32_t row_end);
+
+/* ======================================================================
+ * 9. Normal-map mip levels and blending
+ * ====================================================================== */
+
+/* One mip level of a normal map: out is max(1, floor(w / 2)) x max(1,
+ * floor(h / 2)) for an in of w x h, and each output texel is the normalised
+ * mean of the decoded input texels under its footprint. The filter is an exact
+ * box by overlap: output texel o of an axis of n texels halved to m covers
+ * input [o n / m, (o + 1) n / m), and each input texel weighs the length it
+ * shares with that interval, so an even axis weighs 2 texels equally, a
+ * 5-texel axis gives weights 1, 1, 1/2 and 1/2, 1, 1, and a 1-texel axis stays
+ * 1 texel (1 x N and N x 1 images halve along the other axis only).
+ * Averaging the vectors rather than the colours keeps distant surfaces from
+ * darkening; the mean's length before normalisation, |mean| in [0, 1] for
+ * unit inputs, is Toksvig's factor (1 where the texels agree, smaller where
+ * they diverge), for gloss and roughness maps.
+ *   in: a normal map in any normal format (RG8, RG16, RGB8, RGBA8, RGB16,
+ *     RGBA16, RGB32F), decoded as tbn_object_to_tangent_map reads texels:
+ *     unorm channels as 2 c / max - 1 (colour = 0.5 n + 0.5), the two-channel
+ *     formats with z = sqrt(max(0, 1 - x^2 - y^2)) rebuilt per texel, RGB32F
+ *     as stored (an RGB32F texel with a NaN or infinite component counts as
+ *     the zero vector). Texels are averaged as decoded, not renormalised
+ *     first. Alpha is ignored.
+ *   out: any normal format (it may differ from in's), of the size above;
+ *     unit vectors stored as tbn_height_to_normal stores them (unorm
+ *     round((0.5 n + 0.5) max), halves up, alpha opaque; x and y for RG8 and
+ *     RG16; floats for RGB32F).
+ *   lengths: NULL, or an image of out's size receiving |mean| per texel:
+ *     R32F as is; R8 and R16 as round(min(|mean|, 1) max).
+ * A footprint whose mean is the zero vector (texels that cancel) gives +Z,
+ * (0, 0, 1), and length 0. No green convention is needed: averaging
+ * commutes with flipping y. The mean is accumulated in double; RGBA8 to
+ * RGBA8 of even sizes without lengths runs SIMD kernels that write the same
+ * bytes as the scalar code on every instruction set.
+ * Returns TBN_E_NULL when in, out or their pixels (or lengths' pixels) are
+ * NULL; TBN_E_FORMAT for a one-channel in or out, a lengths format other
+ * than R8, R16 and R32F, or an unknown format; TBN_E_RANGE for a zero size, a
+ * row stride below a row or a span that overflows (as tbn_image says), an out
+ * or lengths of the wrong size, or images whose pixel spans overlap. Nothing
+ * is written unless the call returns TBN_OK. Pixels may have any alignment.
+ * No allocation, no global state; thread-safe. */
+tbn_status tbn_normal_mip(const tbn_image *in, tbn_image *out, tbn_image *lengths);
+
+/* How a detail normal map is laid over a base map (Barre-Brisebois and Hill,
+ * "Blending in Detail", 2012). b is the base texel's vector and d the
+ * detail's, both tangent-space vectors in one green convention. */
+typedef enum tbn_blend {
+    TBN_BLEND_RNM = 0,   /* reoriented normal mapping: t = b + (0, 0, 1), u = (-d.x, -d.y, d.z),
+                            out = normalize(t (t . u) / t.z - u): d rotated as (0, 0, 1) to b is */
+    TBN_BLEND_UDN,       /* normalize(b.x + d.x, b.y + d.y, b.z): "unreal derivative normal" */
+    TBN_BLEND_WHITEOUT,  /* normalize(b.x + d.x, b.y + d.y, b.z * d.z) */
+    TBN_BLEND_LINEAR     /* normalize(b + d) */
+} tbn_blend;
+
+/* Blends one base vector with one detail vector by mode, computing in double
+ * and rounding the unit result to float. The inputs are used as given (the
+ * formulas assume unit vectors; they are not normalised first). When the
+ * formula's vector is zero or not finite (a NaN or infinite input, RNM with
+ * b.z = -1) out is (0, 0, 1). out may overlap base or detail. Does nothing
+ * when a pointer is NULL or mode is not a tbn_blend. Every mode commutes with
+ * negating y in both inputs, so the green convention does not matter as long
+ * as both share it. Any alignment; thread-safe. */
+void tbn_blend_normal(tbn_blend mode, const float base[3], const float detail[3], float out[3]);
+
+/* tbn_blend_normal texel by texel: out's texel is the blend of base's and
+ * detail's, decoded and stored as tbn_normal_mip decodes and stores texels
+ * (any normal format for each of the three images, which may differ; a
+ * non-finite RGB32F input texel gives (0, 0, 1)). base and detail may be the
+ * same image or overlap each other.
+ * Returns TBN_E_NULL when an image or its pixels is NULL; TBN_E_FORMAT for a
+ * one-channel or unknown format; TBN_E_RANGE for mode out of range, images of
+ * different sizes, a bad size or row stride (as tbn_image says), or an out
+ * whose pixel span overlaps base's or detail's. Nothing is written unless the
+ * call returns TBN_OK. No allocation; thread-safe. */
+tbn_status tbn_blend_normal_maps(tbn_blend mode, const tbn_image *base, const tbn_image *detail, tbn_image *out);
 
 #ifdef __cplusplus
 }

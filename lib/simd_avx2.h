@@ -78,6 +78,7 @@ typedef __m256d vd;
 #define D_ADD _mm256_add_pd
 #define D_SUB _mm256_sub_pd
 #define D_MUL _mm256_mul_pd
+#define D_DIV _mm256_div_pd
 #define D_SQRT _mm256_sqrt_pd
 #define D_MAX _mm256_max_pd
 #define D_AND _mm256_and_pd

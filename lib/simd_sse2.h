@@ -81,6 +81,7 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define D_ADD _mm_add_pd
 #define D_SUB _mm_sub_pd
 #define D_MUL _mm_mul_pd
+#define D_DIV _mm_div_pd
 #define D_SQRT _mm_sqrt_pd
 #define D_MAX _mm_max_pd
 #define D_AND _mm_and_pd

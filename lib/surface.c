@@ -14,6 +14,7 @@
  */
 #include "texel_internal.h"
 #include "frame_internal.h"
+#include "normal_texel.h"
 
 #include <float.h>
 
@@ -253,101 +254,6 @@ tbn_status tbn_surface_point(const tbn_surface *surface, uint32_t triangle, floa
 
 /* ---- Normal-map texels ---- */
 
-static bool is_tangent_format(tbn_format f)
-{
-    switch (f) {
-    case TBN_FORMAT_RG8: case TBN_FORMAT_RG16: case TBN_FORMAT_RGB8: case TBN_FORMAT_RGBA8:
-    case TBN_FORMAT_RGB16: case TBN_FORMAT_RGBA16: case TBN_FORMAT_RGB32F:
-        return true;
-    default:
-        return false;
-    }
-}
-
-static bool is_object_format(tbn_format f)
-{
-    return is_tangent_format(f) && f != TBN_FORMAT_RG8 && f != TBN_FORMAT_RG16;
-}
-
-static uint32_t load_u16(const unsigned char *p)
-{
-    uint16_t v;
-    memcpy(&v, p, sizeof v);
-    return v;
-}
-
-static void store_u16(unsigned char *p, uint32_t value)
-{
-    uint16_t v = (uint16_t)value;
-    memcpy(p, &v, sizeof v);
-}
-
-/* A texel as a vector: unorm channels through the library's 2 c / max - 1,
- * two-channel formats with z rebuilt, RGB32F as stored. */
-static inline void read_texel(const unsigned char *px, tbn_format f, double v[3])
-{
-    float raw[3];
-    int k;
-    switch (f) {
-    case TBN_FORMAT_RG8: case TBN_FORMAT_RG16: {
-        double r;
-        if (f == TBN_FORMAT_RG8) {
-            v[0] = (double)tbni_signed_from_unorm(px[0], 255.0f);
-            v[1] = (double)tbni_signed_from_unorm(px[1], 255.0f);
-        } else {
-            v[0] = (double)tbni_signed_from_unorm(load_u16(px), 65535.0f);
-            v[1] = (double)tbni_signed_from_unorm(load_u16(px + 2), 65535.0f);
-        }
-        r = 1.0 - v[0] * v[0] - v[1] * v[1];
-        v[2] = r > 0.0 ? sqrt(r) : 0.0;
-        return;
-    }
-    case TBN_FORMAT_RGB8: case TBN_FORMAT_RGBA8:
-        for (k = 0; k < 3; k++)
-            v[k] = (double)tbni_signed_from_unorm(px[k], 255.0f);
-        return;
-    case TBN_FORMAT_RGB16: case TBN_FORMAT_RGBA16:
-        for (k = 0; k < 3; k++)
-            v[k] = (double)tbni_signed_from_unorm(load_u16(px + 2 * k), 65535.0f);
-        return;
-    default: /* TBN_FORMAT_RGB32F */
-        memcpy(raw, px, sizeof raw);
-        widen(raw, v, 3);
-        return;
-    }
-}
-
-/* Writes a unit vector (components in [-1, 1]) as f stores it. */
-static inline void write_texel(unsigned char *px, tbn_format f, const float v[3])
-{
-    int k;
-    switch (f) {
-    case TBN_FORMAT_RG8:
-        px[0] = (unsigned char)tbni_unorm_from_signed(v[0], 255.0f);
-        px[1] = (unsigned char)tbni_unorm_from_signed(v[1], 255.0f);
-        return;
-    case TBN_FORMAT_RG16:
-        store_u16(px, tbni_unorm_from_signed(v[0], 65535.0f));
-        store_u16(px + 2, tbni_unorm_from_signed(v[1], 65535.0f));
-        return;
-    case TBN_FORMAT_RGB8: case TBN_FORMAT_RGBA8:
-        for (k = 0; k < 3; k++)
-            px[k] = (unsigned char)tbni_unorm_from_signed(v[k], 255.0f);
-        if (f == TBN_FORMAT_RGBA8)
-            px[3] = 255;
-        return;
-    case TBN_FORMAT_RGB16: case TBN_FORMAT_RGBA16:
-        for (k = 0; k < 3; k++)
-            store_u16(px + 2 * k, tbni_unorm_from_signed(v[k], 65535.0f));
-        if (f == TBN_FORMAT_RGBA16)
-            store_u16(px + 6, 65535u);
-        return;
-    default: /* TBN_FORMAT_RGB32F */
-        memcpy(px, v, 3 * sizeof(float));
-        return;
-    }
-}
-
 /* v / |v| with one square root where |v|^2 is safely inside double range,
  * tbni_normalize_d (which scales first) elsewhere. */
 static inline bool normalize_fast(double v[3])
@@ -414,14 +320,6 @@ static bool finite_vec(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-static bool images_overlap(const tbn_image *a, size_t a_stride, const tbn_image *b, size_t b_stride)
-{
-    uintptr_t a0 = (uintptr_t)a->pixels, b0 = (uintptr_t)b->pixels;
-    size_t a_span = (size_t)(a->height - 1) * a_stride + a->width * tbni_format_bytes(a->format);
-    size_t b_span = (size_t)(b->height - 1) * b_stride + b->width * tbni_format_bytes(b->format);
-    return a0 < b0 + b_span && b0 < a0 + a_span;
-}
-
 typedef struct space_job {
     tbni_surface surface;
     const tbn_texel *texels;
@@ -450,14 +348,14 @@ static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, c
     status = tbni_image_check(dst, &job->dst_stride);
     if (status != TBN_OK)
         return status;
-    if (!(src_is_object ? is_object_format(src->format) : is_tangent_format(src->format)) ||
-        !(src_is_object ? is_tangent_format(dst->format) : is_object_format(dst->format)))
+    if (!(src_is_object ? tbni_is_object_format(src->format) : tbni_is_normal_format(src->format)) ||
+        !(src_is_object ? tbni_is_normal_format(dst->format) : tbni_is_object_format(dst->format)))
         return TBN_E_FORMAT;
     if ((unsigned)green > (unsigned)TBN_GREEN_DOWN)
         return TBN_E_RANGE;
     if (src->width != dst->width || src->height != dst->height)
         return TBN_E_RANGE;
-    if (images_overlap(src, job->src_stride, dst, job->dst_stride))
+    if (tbni_images_overlap(src, job->src_stride, dst, job->dst_stride))
         return TBN_E_RANGE;
     if (row_begin > row_end || row_end > src->height)
         return TBN_E_RANGE;
@@ -516,7 +414,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                 (void)invertible_frame(&corners, job->surface.pixel_frame, t->b1, t->b2, frame[i], bn[i], &det[i]);
             }
             for (i = 0; i < n; i++)
-                read_texel(src + col[i] * job->src_bytes, job->src_format, v[i]);
+                tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v[i]);
             if (to_tangent) {
                 for (i = 0; i < n; i++) {
                     if (finite_vec(v[i])) {
@@ -540,7 +438,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                 }
             }
             for (i = 0; i < n; i++)
-                write_texel(dst + col[i] * job->dst_bytes, job->dst_format, out[i]);
+                tbni_write_texel(dst + col[i] * job->dst_bytes, job->dst_format, out[i]);
         }
     }
 }

@@ -1,0 +1,110 @@
+/*
+ * Normal-map blending: tbn_blend_normal on one pair of vectors and
+ * tbn_blend_normal_maps texel by texel, both through one double-precision
+ * blend (the formulas of tbn.h).
+ */
+#include "internal.h"
+#include "normal_texel.h"
+
+/* The blended direction, normalised; +Z where the formula's vector is zero
+ * or not finite. */
+static void blend_d(tbn_blend mode, const double b[3], const double d[3], double o[3])
+{
+    switch (mode) {
+    case TBN_BLEND_RNM: {
+        double t[3], u[3], s;
+        t[0] = b[0];
+        t[1] = b[1];
+        t[2] = b[2] + 1.0;
+        u[0] = -d[0];
+        u[1] = -d[1];
+        u[2] = d[2];
+        s = tbni_dot3d(t, u) / t[2];
+        o[0] = t[0] * s - u[0];
+        o[1] = t[1] * s - u[1];
+        o[2] = t[2] * s - u[2];
+        break;
+    }
+    case TBN_BLEND_UDN:
+        o[0] = b[0] + d[0];
+        o[1] = b[1] + d[1];
+        o[2] = b[2];
+        break;
+    case TBN_BLEND_WHITEOUT:
+        o[0] = b[0] + d[0];
+        o[1] = b[1] + d[1];
+        o[2] = b[2] * d[2];
+        break;
+    default: /* TBN_BLEND_LINEAR */
+        o[0] = b[0] + d[0];
+        o[1] = b[1] + d[1];
+        o[2] = b[2] + d[2];
+        break;
+    }
+    if (!tbni_normalize_d(o)) {
+        o[0] = 0.0;
+        o[1] = 0.0;
+        o[2] = 1.0;
+    }
+}
+
+static bool blend_valid(tbn_blend mode)
+{
+    return (unsigned)mode <= (unsigned)TBN_BLEND_LINEAR;
+}
+
+void tbn_blend_normal(tbn_blend mode, const float base[3], const float detail[3], float out[3])
+{
+    float bf[3], df[3], r[3];
+    double b[3], d[3], o[3];
+    if (!base || !detail || !out || !blend_valid(mode))
+        return;
+    tbni_getf(bf, base, 3);
+    tbni_getf(df, detail, 3);
+    tbni_widen3(bf, b);
+    tbni_widen3(df, d);
+    blend_d(mode, b, d, o);
+    tbni_narrow3(o, r);
+    tbni_putf(out, r, 3);
+}
+
+tbn_status tbn_blend_normal_maps(tbn_blend mode, const tbn_image *base, const tbn_image *detail, tbn_image *out)
+{
+    size_t bs, ds, os, bb, db, ob;
+    tbn_status status;
+    uint32_t x, y;
+    if ((status = tbni_image_check(base, &bs)) != TBN_OK)
+        return status;
+    if ((status = tbni_image_check(detail, &ds)) != TBN_OK)
+        return status;
+    if ((status = tbni_image_check(out, &os)) != TBN_OK)
+        return status;
+    if (!tbni_is_normal_format(base->format) || !tbni_is_normal_format(detail->format) ||
+        !tbni_is_normal_format(out->format))
+        return TBN_E_FORMAT;
+    if (!blend_valid(mode))
+        return TBN_E_RANGE;
+    if (base->width != out->width || base->height != out->height || detail->width != out->width ||
+        detail->height != out->height)
+        return TBN_E_RANGE;
+    if (tbni_images_overlap(base, bs, out, os) || tbni_images_overlap(detail, ds, out, os))
+        return TBN_E_RANGE;
+    bb = tbni_format_bytes(base->format);
+    db = tbni_format_bytes(detail->format);
+    ob = tbni_format_bytes(out->format);
+    for (y = 0; y < out->height; y++) {
+        const unsigned char *brow = (const unsigned char *)base->pixels + (size_t)y * bs;
+        const unsigned char *drow = (const unsigned char *)detail->pixels + (size_t)y * ds;
+        unsigned char *orow = (unsigned char *)out->pixels + (size_t)y * os;
+        for (x = 0; x < out->width; x++) {
+            double b[3], d[3], o[3];
+            float r[3];
+            tbni_read_texel_d(brow + (size_t)x * bb, base->format, b);
+            tbni_read_texel_d(drow + (size_t)x * db, detail->format, d);
+            blend_d(mode, b, d, o);
+            tbni_narrow3(o, r);
+            tbni_write_texel(orow + (size_t)x * ob, out->format, r);
+        }
+    }
+    return TBN_OK;
+}
