@@ -196,6 +196,15 @@ START_TEST(errors_are_one_line_and_leave_no_output)
             { "normalmap h.png no-such-dir/o.png", "no-such-dir", 1 },
             { "normalmap -o no-such-dir h.png", "no-such-dir", 1 },
             { "normalmap -o . -", "standard input", 2 },
+            { "mips h.png o_%d.png", "RGB", 1 },
+            { "mips h.png o.png", "OUT_PATTERN", 2 },
+            { "mips h.png o_%d_%d.png", "OUT_PATTERN", 2 },
+            { "mips h.png o_%d.png --lengths l.png", "--lengths", 2 },
+            { "mips h.png", "OUT_PATTERN", 2 },
+            { "blend h.png h.png o.png", "RGB", 1 },
+            { "blend h.png h.png o.png --mode overlay", "overlay", 2 },
+            { "blend h.png o.png", "OUT.png", 2 },
+            { "blend - - o.png", "standard input", 2 },
             { "frobnicate", "frobnicate", 2 },
         };
         size_t i;
@@ -206,6 +215,7 @@ START_TEST(errors_are_one_line_and_leave_no_output)
         }
     }
     ck_assert(!file_exists(path_in("o.png")));
+    ck_assert(!file_exists(path_in("o_0.png")));
     ck_assert(!file_exists(path_in("extra.png")));
     ck_assert_int_eq(run_tool(""), 2);
     remove_work_dir();
@@ -326,7 +336,7 @@ static int temp_files_in_work_dir(void)
 
 START_TEST(every_command_has_help)
 {
-    static const char *const commands[] = { "normalmap", "convert", "space", "demo" };
+    static const char *const commands[] = { "normalmap", "convert", "mips", "blend", "space", "demo" };
     static const char *const spellings[] = { "--help", "-h" };
     size_t c, k;
     make_work_dir();
@@ -696,6 +706,107 @@ START_TEST(signals_remove_the_temporary_file)
 }
 END_TEST
 
+/* Random tangent-space texels with z > 0, as codes of max. */
+static void random_normal_codes(unsigned char *data, size_t texels, unsigned channels, unsigned max, uint64_t seed)
+{
+    uint64_t rng = seed;
+    size_t i;
+    unsigned k;
+    for (i = 0; i < texels; i++) {
+        double x = test_rand_unit(&rng) - 0.5, y = test_rand_unit(&rng) - 0.5, z = sqrt(1 - x * x - y * y);
+        double v[4] = { x, y, z, 1 };
+        for (k = 0; k < channels; k++) {
+            unsigned c = (unsigned)floor((0.5 * v[k] + 0.5) * max + 0.5);
+            if (k == 3)
+                c = (unsigned)(test_rand_next(&rng) % (max + 1u));
+            if (max == 255) {
+                data[i * channels + k] = (unsigned char)c;
+            } else {
+                uint16_t c16 = (uint16_t)c;
+                memcpy(data + 2 * (i * channels + k), &c16, 2);
+            }
+        }
+    }
+}
+
+START_TEST(mips_writes_the_chain_the_library_makes)
+{
+    enum { W = 7, H = 5 };
+    unsigned char map[W * H * 3], level1[3 * 2 * 3], level2[3], len1[3 * 2], len2[1];
+    tbn_image in = { map, W, H, 0, TBN_FORMAT_RGB8 }, out1 = { level1, 3, 2, 0, TBN_FORMAT_RGB8 };
+    tbn_image out2 = { level2, 1, 1, 0, TBN_FORMAT_RGB8 };
+    tbn_image l1 = { len1, 3, 2, 0, TBN_FORMAT_R8 }, l2 = { len2, 1, 1, 0, TBN_FORMAT_R8 };
+    cli_pixels out;
+    make_work_dir();
+    random_normal_codes(map, W * H, 3, 255, 42);
+    write_png_or_die("m.png", map, W, H, 3, 8);
+    ck_assert_int_eq(run_tool("mips m.png chain_%d.png --lengths gloss_%d.png"), 0);
+    ASSERT_STATUS(tbn_normal_mip(&in, &out1, &l1), TBN_OK);
+    ASSERT_STATUS(tbn_normal_mip(&out1, &out2, &l2), TBN_OK);
+    read_png_or_die("chain_0.png", &out);
+    ck_assert_int_eq(memcmp(out.data, map, sizeof map), 0);
+    cli_pixels_free(&out);
+    read_png_or_die("chain_1.png", &out);
+    ck_assert_uint_eq(out.layout.width, 3);
+    ck_assert_uint_eq(out.layout.height, 2);
+    ck_assert_int_eq(memcmp(out.data, level1, sizeof level1), 0);
+    cli_pixels_free(&out);
+    read_png_or_die("chain_2.png", &out);
+    ck_assert_int_eq(memcmp(out.data, level2, sizeof level2), 0);
+    cli_pixels_free(&out);
+    read_png_or_die("gloss_1.png", &out);
+    ck_assert_uint_eq(out.layout.channels, 1);
+    ck_assert_int_eq(memcmp(out.data, len1, sizeof len1), 0);
+    cli_pixels_free(&out);
+    read_png_or_die("gloss_2.png", &out);
+    ck_assert_int_eq(memcmp(out.data, len2, sizeof len2), 0);
+    cli_pixels_free(&out);
+    ck_assert(!file_exists(path_in("chain_3.png")));
+    ck_assert(!file_exists(path_in("gloss_0.png")));
+    ck_assert_int_eq(temp_files_in_work_dir(), 0);
+    remove_work_dir();
+}
+END_TEST
+
+START_TEST(blend_writes_what_the_library_blends)
+{
+    enum { W = 6, H = 4 };
+    static const char *const modes[] = { "rnm", "udn", "whiteout", "linear" };
+    uint16_t base[W * H * 4], detail[W * H * 4], expected[W * H * 4];
+    tbn_image b = { base, W, H, 0, TBN_FORMAT_RGBA16 }, d = { detail, W, H, 0, TBN_FORMAT_RGBA16 };
+    tbn_image o = { expected, W, H, 0, TBN_FORMAT_RGBA16 };
+    cli_pixels out;
+    int m;
+    make_work_dir();
+    random_normal_codes((unsigned char *)base, W * H, 4, 65535, 1);
+    random_normal_codes((unsigned char *)detail, W * H, 4, 65535, 2);
+    write_png_or_die("b.png", (unsigned char *)base, W, H, 4, 16);
+    write_png_or_die("d.png", (unsigned char *)detail, W, H, 4, 16);
+    for (m = 0; m < 4; m++) {
+        char args[128];
+        snprintf(args, sizeof args, "blend b.png d.png o.png --mode %s", modes[m]);
+        ck_assert_int_eq(run_tool(args), 0);
+        ASSERT_STATUS(tbn_blend_normal_maps((tbn_blend)m, &b, &d, &o), TBN_OK);
+        read_png_or_die("o.png", &out);
+        ck_assert_uint_eq(out.layout.channels, 4);
+        ck_assert_uint_eq(out.layout.bit_depth, 16);
+        ck_assert_int_eq(memcmp(out.data, expected, sizeof expected), 0);
+        cli_pixels_free(&out);
+    }
+    /* The default is RNM; standard input works for one input. */
+    ck_assert_int_eq(run_tool("blend - d.png o2.png < b.png"), 0);
+    ASSERT_STATUS(tbn_blend_normal_maps(TBN_BLEND_RNM, &b, &d, &o), TBN_OK);
+    read_png_or_die("o2.png", &out);
+    ck_assert_int_eq(memcmp(out.data, expected, sizeof expected), 0);
+    cli_pixels_free(&out);
+    /* Sizes that differ fail, and leave no output. */
+    write_png_or_die("small.png", (unsigned char *)base, W - 1, H, 4, 16);
+    ck_assert_int_eq(run_tool("blend b.png small.png o3.png"), 1);
+    ck_assert(!file_exists(path_in("o3.png")));
+    remove_work_dir();
+}
+END_TEST
+
 /* Runs the tool with stderr on a pseudo-terminal; returns what it wrote there. */
 static void run_on_terminal(const char *args, char *text, size_t size)
 {
@@ -771,6 +882,8 @@ static Suite *tool_suite(void)
     tcase_add_test(core, every_thread_count_gives_the_same_bytes);
     tcase_add_test(core, a_batch_writes_each_input_into_the_folder);
     tcase_add_test(core, convert_keeps_alpha);
+    tcase_add_test(core, mips_writes_the_chain_the_library_makes);
+    tcase_add_test(core, blend_writes_what_the_library_blends);
     tcase_add_test(core, progress_on_a_terminal_unless_quiet);
     tcase_add_test(limits, errors_are_one_line_and_leave_no_output);
     tcase_add_test(limits, outputs_are_regular_png_files_or_refused);

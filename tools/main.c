@@ -27,6 +27,8 @@ static const struct {
 } commands[] = {
     { "normalmap", cli_cmd_normalmap, "a tangent-space normal map from a height map" },
     { "convert", cli_cmd_convert, "a normal map between layouts and green conventions" },
+    { "mips", cli_cmd_mips, "the mip chain of a normal map, vectors averaged, lengths optional" },
+    { "blend", cli_cmd_blend, "a detail normal map over a base map (rnm, udn, whiteout, linear)" },
     { "space", cli_cmd_space, "a normal map between object and tangent space through a mesh" },
     { "demo", cli_cmd_demo, "the demo pictures: a height field, its normal map, four spheres" },
 };
