@@ -884,9 +884,12 @@ tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel
  *     R32F as is; R8 and R16 as round(min(|mean|, 1) max).
  * A footprint whose mean is the zero vector (texels that cancel) gives +Z,
  * (0, 0, 1), and length 0. No green convention is needed: averaging
- * commutes with flipping y. The mean is accumulated in double; RGBA8 to
- * RGBA8 of even sizes without lengths runs SIMD kernels that write the same
- * bytes as the scalar code on every instruction set.
+ * commutes with flipping y. The mean is accumulated in double (exact for
+ * integer codes) and its length and direction are computed in double, except
+ * for RGB8 and RGBA8 inputs of even width and height, whose 2 x 2 sums of
+ * 8-bit codes take them in float (within 1e-6 of the double result). RGBA8
+ * to RGBA8 of even sizes without lengths runs SIMD kernels that write the
+ * same bytes as the scalar code on every instruction set.
  * Returns TBN_E_NULL when in, out or their pixels (or lengths' pixels) are
  * NULL; TBN_E_FORMAT for a one-channel in or out, a lengths format other
  * than R8, R16 and R32F, or an unknown format; TBN_E_RANGE for a zero size, a

@@ -59,6 +59,7 @@ typedef struct mip_job {
     tbn_format src_format, dst_format, len_format;
     uint32_t w, h, ow, oh, gx, gy;
     double tx, ty; /* the weight sums of an output texel along each axis */
+    bool even8;    /* 8-bit codes, both sizes even: length and direction in float */
 } mip_job;
 
 /* The codes (unorm) or values (RGB32F) of one texel, weighted, into acc. A
@@ -118,10 +119,70 @@ static void write_length(const mip_job *job, unsigned char *px, double len)
         tbni_store_u16(px, c);
 }
 
-/* Output texels [x0, x1) of row oy. The mean m is acc q - 1 for unorm
- * channels (q = 2 / (max T), T = tx ty the weight sum) and acc / T for
- * RGB32F and a rebuilt z; then l2 = (x x + y y) + z z and n = m (1 / sqrt(l2)),
- * or +Z with length 0 where l2 is 0. */
+/* The 2 x 2 footprint of 8-bit codes, whose sums acc are exact integers:
+ * in float, m = acc q - 1, l2 = (x x + y y) + z z, n = m (1 / sqrt(l2)), or
+ * +Z with length 0 where l2 is 0. The kernels repeat these operations. */
+static double direction8(const double acc[3], float n[3])
+{
+    float m[3], l2, len, inv;
+    int k;
+    for (k = 0; k < 3; k++)
+        m[k] = (float)acc[k] * TBNI_MIP_Q8F - 1.0f;
+    l2 = m[0] * m[0] + m[1] * m[1] + m[2] * m[2];
+    if (!(l2 > 0.0f)) {
+        n[0] = 0.0f;
+        n[1] = 0.0f;
+        n[2] = 1.0f;
+        return 0.0;
+    }
+    len = sqrtf(l2);
+    inv = 1.0f / len;
+    for (k = 0; k < 3; k++)
+        n[k] = m[k] * inv;
+    return (double)len;
+}
+
+/* Every other case, in double: m = acc q - 1 for unorm channels (q > 0)
+ * and acc / T for RGB32F and a rebuilt z, l2 = (x x + y y) + z z,
+ * n = m (1 / sqrt(l2)) rounded to float, or +Z with length 0 where l2 is 0. */
+static double direction_d(const double acc[3], double q, double total, bool rebuilt_z, float n[3])
+{
+    double m[3], l2, len, inv;
+    if (q > 0.0) {
+        m[0] = acc[0] * q - 1.0;
+        m[1] = acc[1] * q - 1.0;
+        m[2] = rebuilt_z ? acc[2] / total : acc[2] * q - 1.0;
+    } else {
+        m[0] = acc[0] / total;
+        m[1] = acc[1] / total;
+        m[2] = acc[2] / total;
+    }
+    l2 = tbni_dot3d(m, m);
+    if (!(l2 > 0.0)) {
+        n[0] = 0.0f;
+        n[1] = 0.0f;
+        n[2] = 1.0f;
+        return 0.0;
+    }
+    if (l2 > DBL_MAX) {
+        /* Beyond double range only from huge RGB32F values: scale first. */
+        double s[3] = { m[0] * 0x1p-600, m[1] * 0x1p-600, m[2] * 0x1p-600 };
+        len = tbni_length3d(s) * 0x1p600;
+        tbni_normalize_d(m);
+        tbni_narrow3(m, n);
+        return len;
+    }
+    len = sqrt(l2);
+    inv = 1.0 / len;
+    n[0] = (float)(m[0] * inv);
+    n[1] = (float)(m[1] * inv);
+    n[2] = (float)(m[2] * inv);
+    return len;
+}
+
+/* Output texels [x0, x1) of row oy: the weighted sums acc over the
+ * footprint, then the direction by direction8 or direction_d, with
+ * q = 2 / (max T) and T = tx ty the weight sum. */
 static void mip_reference(const mip_job *job, uint32_t oy, const axis_taps *ty, uint32_t x0, uint32_t x1)
 {
     double total = job->tx * job->ty, max = unorm_max(job->src_format);
@@ -130,7 +191,7 @@ static void mip_reference(const mip_job *job, uint32_t oy, const axis_taps *ty, 
     uint32_t ox;
     for (ox = x0; ox < x1; ox++) {
         axis_taps tx;
-        double acc[3] = { 0.0, 0.0, 0.0 }, m[3], l2, len;
+        double acc[3] = { 0.0, 0.0, 0.0 }, len;
         float n[3];
         unsigned a, b;
         axis_footprint(ox, job->w, job->ow, job->gx, &tx);
@@ -139,34 +200,7 @@ static void mip_reference(const mip_job *job, uint32_t oy, const axis_taps *ty, 
             for (a = 0; a < tx.count; a++)
                 accumulate(job, row + (size_t)(tx.first + a) * job->src_bytes, ty->w[b] * tx.w[a], acc);
         }
-        if (max > 0.0) {
-            m[0] = acc[0] * q - 1.0;
-            m[1] = acc[1] * q - 1.0;
-            m[2] = rebuilt_z ? acc[2] / total : acc[2] * q - 1.0;
-        } else {
-            m[0] = acc[0] / total;
-            m[1] = acc[1] / total;
-            m[2] = acc[2] / total;
-        }
-        l2 = tbni_dot3d(m, m);
-        if (l2 > 0.0 && l2 <= DBL_MAX) {
-            double inv;
-            len = sqrt(l2);
-            inv = 1.0 / len;
-            n[0] = (float)(m[0] * inv);
-            n[1] = (float)(m[1] * inv);
-            n[2] = (float)(m[2] * inv);
-        } else if (l2 > 0.0) {
-            /* Beyond double range only from huge RGB32F values: scale first. */
-            len = tbni_length3d((double[3]){ m[0] * 0x1p-600, m[1] * 0x1p-600, m[2] * 0x1p-600 }) * 0x1p600;
-            tbni_normalize_d(m);
-            tbni_narrow3(m, n);
-        } else {
-            len = 0.0;
-            n[0] = 0.0f;
-            n[1] = 0.0f;
-            n[2] = 1.0f;
-        }
+        len = job->even8 ? direction8(acc, n) : direction_d(acc, max > 0.0 ? q : 0.0, total, rebuilt_z, n);
         tbni_write_texel(job->dst + (size_t)oy * job->dst_stride + (size_t)ox * job->dst_bytes, job->dst_format,
                          n);
         if (job->len)
@@ -243,6 +277,8 @@ tbn_status tbni_normal_mip_at(tbni_level level, const tbn_image *in, tbn_image *
     job.gy = gcd32(job.h, job.oh);
     job.tx = (double)(job.w / job.gx);
     job.ty = (double)(job.h / job.gy);
+    job.even8 = (in->format == TBN_FORMAT_RGB8 || in->format == TBN_FORMAT_RGBA8) && job.w == 2 * job.ow &&
+                job.h == 2 * job.oh;
     if (in->format == TBN_FORMAT_RGBA8 && out->format == TBN_FORMAT_RGBA8 && !lengths && job.w == 2 * job.ow &&
         job.h == 2 * job.oh)
         kernel = kernel_at(level);

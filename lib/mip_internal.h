@@ -7,9 +7,11 @@
 
 #include "internal.h"
 
-/* The constant q of the reference's unorm mean, m = S q - 1, for a 2 x 2
- * footprint of 8-bit codes (S the sum of four codes): 2 / (255 * 4). */
-#define TBNI_MIP_Q8 (2.0 / (255.0 * 4.0))
+/* The constant q of the mean m = S q - 1 of a 2 x 2 footprint of 8-bit
+ * codes (S the exact sum of four codes), in float: 2 / (255 * 4). That case
+ * (RGB8 or RGBA8 in, both sizes even) takes the mean's length and direction
+ * in float, which the kernels repeat. */
+#define TBNI_MIP_Q8F (2.0f / (255.0f * 4.0f))
 
 /* One output row of the even case: out texel j is the 2 x 2 block of input
  * columns 2j, 2j + 1 of row0 and row1 (RGBA8 both), with no lengths. Whole
