@@ -1,6 +1,6 @@
 /* Normal-map mip levels and blends on random RGBA8 maps: one mip level
- * (tbn_normal_mip, SIMD and the scalar reference) and one RNM blend
- * (tbn_blend_normal_maps), each beside a memcpy of the bytes it reads and
+ * (tbn_normal_mip) and one RNM blend (tbn_blend_normal_maps), each with
+ * its scalar reference and beside a memcpy of the bytes it reads and
  * writes. */
 #include "bench.h"
 
@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "mip_internal.h"
+#include "blend_internal.h"
 
 typedef struct mip_case {
     tbn_image in, out, detail;
@@ -25,6 +26,13 @@ static void run_mip_scalar(void *arg)
 {
     mip_case *c = (mip_case *)arg;
     (void)tbni_normal_mip_at(TBNI_LEVEL_SCALAR, &c->in, &c->out, NULL);
+    bench_sink(c->out.pixels, c->out_bytes);
+}
+
+static void run_blend_scalar(void *arg)
+{
+    mip_case *c = (mip_case *)arg;
+    (void)tbni_blend_normal_maps_at(TBNI_LEVEL_SCALAR, TBN_BLEND_RNM, &c->in, &c->detail, &c->out);
     bench_sink(c->out.pixels, c->out_bytes);
 }
 
@@ -96,6 +104,11 @@ void bench_mip(bench_ctx *ctx)
         row.bytes = (double)(12 * count);
         row.candidate = "libtbn";
         bench_run(ctx, &row, run_blend, &c);
+        memcpy(reference, c.out.pixels, c.out_bytes);
+        row.candidate = "scalar";
+        bench_run(ctx, &row, run_blend_scalar, &c);
+        bench_check(ctx, memcmp(reference, c.out.pixels, c.out_bytes) == 0,
+                    "blend: libtbn and the scalar reference agree bit for bit");
     }
     bench_free(c.in.pixels);
     bench_free(c.detail.pixels);

@@ -924,7 +924,10 @@ void tbn_blend_normal(tbn_blend mode, const float base[3], const float detail[3]
  * detail's, decoded and stored as tbn_normal_mip decodes and stores texels
  * (any normal format for each of the three images, which may differ; a
  * non-finite RGB32F input texel gives (0, 0, 1)). base and detail may be the
- * same image or overlap each other.
+ * same image or overlap each other. When both are RGB8 or RGBA8 the blend is
+ * computed in float (within 1e-6 of the double result), and RGBA8 base,
+ * detail and out run SIMD kernels that write the same bytes as the scalar
+ * code.
  * Returns TBN_E_NULL when an image or its pixels is NULL; TBN_E_FORMAT for a
  * one-channel or unknown format; TBN_E_RANGE for mode out of range, images of
  * different sizes, a bad size or row stride (as tbn_image says), or an out

@@ -1,10 +1,13 @@
 /*
  * Normal-map blending: tbn_blend_normal on one pair of vectors and
- * tbn_blend_normal_maps texel by texel, both through one double-precision
- * blend (the formulas of tbn.h).
+ * tbn_blend_normal_maps texel by texel, through one double-precision blend
+ * (the formulas of tbn.h), or for two 8-bit maps its float twin, which the
+ * RGBA8 kernels (lib/blend_body.h) repeat.
  */
-#include "internal.h"
+#include "blend_internal.h"
 #include "normal_texel.h"
+
+#include <float.h>
 
 /* The blended direction, normalised; +Z where the formula's vector is zero
  * or not finite. */
@@ -48,6 +51,75 @@ static void blend_d(tbn_blend mode, const double b[3], const double d[3], double
     }
 }
 
+/* blend_d in float for two 8-bit texels, decoded as c (2 / 255) - 1: the
+ * mode's vector o, l2 = (o.x o.x + o.y o.y) + o.z o.z, n = o (1 / sqrt(l2))
+ * where l2 is positive and finite, else +Z. */
+static void blend8(tbn_blend mode, const unsigned char *bp, const unsigned char *dp, float n[3])
+{
+    float b[3], d[3], o[3], l2;
+    int k;
+    for (k = 0; k < 3; k++) {
+        b[k] = tbni_signed_from_unorm(bp[k], 255.0f);
+        d[k] = tbni_signed_from_unorm(dp[k], 255.0f);
+    }
+    switch (mode) {
+    case TBN_BLEND_RNM: {
+        float tz = b[2] + 1.0f, ux = -d[0], uy = -d[1];
+        float s = (b[0] * ux + b[1] * uy + tz * d[2]) / tz;
+        o[0] = b[0] * s - ux;
+        o[1] = b[1] * s - uy;
+        o[2] = tz * s - d[2];
+        break;
+    }
+    case TBN_BLEND_UDN:
+        o[0] = b[0] + d[0];
+        o[1] = b[1] + d[1];
+        o[2] = b[2];
+        break;
+    case TBN_BLEND_WHITEOUT:
+        o[0] = b[0] + d[0];
+        o[1] = b[1] + d[1];
+        o[2] = b[2] * d[2];
+        break;
+    default: /* TBN_BLEND_LINEAR */
+        o[0] = b[0] + d[0];
+        o[1] = b[1] + d[1];
+        o[2] = b[2] + d[2];
+        break;
+    }
+    l2 = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
+    if (l2 > 0.0f && l2 <= FLT_MAX) {
+        float inv = 1.0f / sqrtf(l2);
+        for (k = 0; k < 3; k++)
+            n[k] = o[k] * inv;
+    } else {
+        n[0] = 0.0f;
+        n[1] = 0.0f;
+        n[2] = 1.0f;
+    }
+}
+
+static bool is_8bit(tbn_format f)
+{
+    return f == TBN_FORMAT_RGB8 || f == TBN_FORMAT_RGBA8;
+}
+
+typedef size_t (*blend_kernel)(tbn_blend, const unsigned char *, const unsigned char *, size_t, unsigned char *);
+
+static blend_kernel kernel_at(tbni_level level)
+{
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: return tbni_blend_rgba8_kernel_avx2;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: return tbni_blend_rgba8_kernel_sse2;
+#endif
+    default: return NULL;
+    }
+}
+
 static bool blend_valid(tbn_blend mode)
 {
     return (unsigned)mode <= (unsigned)TBN_BLEND_LINEAR;
@@ -68,10 +140,13 @@ void tbn_blend_normal(tbn_blend mode, const float base[3], const float detail[3]
     tbni_putf(out, r, 3);
 }
 
-tbn_status tbn_blend_normal_maps(tbn_blend mode, const tbn_image *base, const tbn_image *detail, tbn_image *out)
+tbn_status tbni_blend_normal_maps_at(tbni_level level, tbn_blend mode, const tbn_image *base,
+                                     const tbn_image *detail, tbn_image *out)
 {
     size_t bs, ds, os, bb, db, ob;
     tbn_status status;
+    blend_kernel kernel = NULL;
+    bool eight;
     uint32_t x, y;
     if ((status = tbni_image_check(base, &bs)) != TBN_OK)
         return status;
@@ -92,19 +167,32 @@ tbn_status tbn_blend_normal_maps(tbn_blend mode, const tbn_image *base, const tb
     bb = tbni_format_bytes(base->format);
     db = tbni_format_bytes(detail->format);
     ob = tbni_format_bytes(out->format);
+    eight = is_8bit(base->format) && is_8bit(detail->format);
+    if (base->format == TBN_FORMAT_RGBA8 && detail->format == TBN_FORMAT_RGBA8 && out->format == TBN_FORMAT_RGBA8)
+        kernel = kernel_at(level);
     for (y = 0; y < out->height; y++) {
         const unsigned char *brow = (const unsigned char *)base->pixels + (size_t)y * bs;
         const unsigned char *drow = (const unsigned char *)detail->pixels + (size_t)y * ds;
         unsigned char *orow = (unsigned char *)out->pixels + (size_t)y * os;
-        for (x = 0; x < out->width; x++) {
-            double b[3], d[3], o[3];
+        x = kernel ? (uint32_t)kernel(mode, brow, drow, out->width, orow) : 0u;
+        for (; x < out->width; x++) {
             float r[3];
-            tbni_read_texel_d(brow + (size_t)x * bb, base->format, b);
-            tbni_read_texel_d(drow + (size_t)x * db, detail->format, d);
-            blend_d(mode, b, d, o);
-            tbni_narrow3(o, r);
+            if (eight) {
+                blend8(mode, brow + (size_t)x * bb, drow + (size_t)x * db, r);
+            } else {
+                double b[3], d[3], o[3];
+                tbni_read_texel_d(brow + (size_t)x * bb, base->format, b);
+                tbni_read_texel_d(drow + (size_t)x * db, detail->format, d);
+                blend_d(mode, b, d, o);
+                tbni_narrow3(o, r);
+            }
             tbni_write_texel(orow + (size_t)x * ob, out->format, r);
         }
     }
     return TBN_OK;
+}
+
+tbn_status tbn_blend_normal_maps(tbn_blend mode, const tbn_image *base, const tbn_image *detail, tbn_image *out)
+{
+    return tbni_blend_normal_maps_at(TBNI_LEVEL_BEST, mode, base, detail, out);
 }

@@ -4,6 +4,7 @@
 #include "testutil.h"
 
 #include "mip_internal.h"
+#include "blend_internal.h"
 
 static const tbn_format normal_formats[] = { TBN_FORMAT_RG8, TBN_FORMAT_RG16, TBN_FORMAT_RGB8, TBN_FORMAT_RGBA8,
                                              TBN_FORMAT_RGB16, TBN_FORMAT_RGBA16, TBN_FORMAT_RGB32F };
@@ -541,6 +542,63 @@ START_TEST(blend_maps_match_the_formulas)
 }
 END_TEST
 
+/* The RGBA8 blend kernels write the scalar reference's bytes in every mode,
+ * at every row length and byte offset, on random codes and on codes from
+ * {0, 1, 127, 128, 254, 255} (base z = -1, where RNM falls back to +Z;
+ * cancelling sums). */
+START_TEST(blend_simd_matches_scalar)
+{
+    tbn_blend mode = (tbn_blend)(_i % 4);
+    int offset = (_i / 4) % 4, sparse = _i / 16, level;
+    uint64_t rng = 77 + (uint64_t)_i;
+    uint32_t w, h = 3;
+    static const unsigned char few[6] = { 0, 1, 127, 128, 254, 255 };
+    for (w = 1; w <= 37; w++) {
+        size_t stride = 4 * (size_t)w + (size_t)(_i % 3), size = stride * h + 4, i;
+        unsigned char *bp = (unsigned char *)malloc(size), *dp = (unsigned char *)malloc(size);
+        unsigned char *ref_px = (unsigned char *)calloc(size, 1), *out_px = (unsigned char *)malloc(size);
+        tbn_image base = { bp + offset, w, h, stride, TBN_FORMAT_RGBA8 };
+        tbn_image detail = { dp + (3 - offset), w, h, stride, TBN_FORMAT_RGBA8 };
+        tbn_image ref = { ref_px + offset, w, h, stride, TBN_FORMAT_RGBA8 };
+        tbn_image out = { out_px + (3 - offset), w, h, stride, TBN_FORMAT_RGBA8 };
+        for (i = 0; i < size; i++) {
+            bp[i] = sparse ? few[test_rand_next(&rng) % 6] : (unsigned char)test_rand_next(&rng);
+            dp[i] = sparse ? few[test_rand_next(&rng) % 6] : (unsigned char)test_rand_next(&rng);
+        }
+        ASSERT_STATUS(tbni_blend_normal_maps_at(TBNI_LEVEL_SCALAR, mode, &base, &detail, &ref), TBN_OK);
+        for (level = 1; level <= (int)TBNI_LEVEL_BEST; level++) {
+            uint32_t y;
+            if ((int)tbni_level_have((tbni_level)level) != level)
+                continue;
+            memset(out_px, 0, size);
+            ASSERT_STATUS(tbni_blend_normal_maps_at((tbni_level)level, mode, &base, &detail, &out), TBN_OK);
+            for (y = 0; y < h; y++)
+                ck_assert_msg(memcmp((unsigned char *)out.pixels + y * stride, (unsigned char *)ref.pixels + y * stride,
+                                     4 * (size_t)w) == 0,
+                              "mode %d, level %s, width %u, row %u", (int)mode, tbni_level_name((tbni_level)level), w,
+                              y);
+        }
+        free(bp);
+        free(dp);
+        free(ref_px);
+        free(out_px);
+    }
+}
+END_TEST
+
+/* A base texel of z code 0 (z = -1) has no RNM answer: +Z, at every level. */
+START_TEST(blend_rnm_base_facing_down_is_plus_z)
+{
+    unsigned char b[4] = { 128, 128, 0, 255 }, d[4] = { 200, 90, 230, 255 }, o[4];
+    tbn_image base = { b, 1, 1, 0, TBN_FORMAT_RGBA8 }, detail = { d, 1, 1, 0, TBN_FORMAT_RGBA8 };
+    tbn_image out = { o, 1, 1, 0, TBN_FORMAT_RGBA8 };
+    ASSERT_STATUS(tbn_blend_normal_maps(TBN_BLEND_RNM, &base, &detail, &out), TBN_OK);
+    ck_assert_uint_eq(o[0], 128);
+    ck_assert_uint_eq(o[1], 128);
+    ck_assert_uint_eq(o[2], 255);
+}
+END_TEST
+
 /* ---- Hostile input ---- */
 
 enum { HW = 6, HH = 4 };
@@ -674,6 +732,8 @@ static Suite *mip_suite(void)
     tcase_add_test(core, rnm_flat_detail_and_flat_base);
     tcase_add_test(core, blend_degenerate_and_null);
     tcase_add_loop_test(core, blend_maps_match_the_formulas, 0, 4 * NFORMATS * NFORMATS);
+    tcase_add_loop_test(core, blend_simd_matches_scalar, 0, 32);
+    tcase_add_test(core, blend_rnm_base_facing_down_is_plus_z);
     tcase_add_test(limits, mip_bad_arguments_write_nothing);
     tcase_add_test(limits, blend_maps_bad_arguments_write_nothing);
     suite_add_tcase(s, core);

@@ -1,0 +1,82 @@
+/*
+ * The RGBA8 blend kernels, written once over the SIMD vocabulary; included
+ * by lib/blend_sse2.c and lib/blend_avx2.c. They repeat blend8 of
+ * lib/blend.c operation for operation, in float: codes decoded as
+ * c (2 / 255) - 1, the mode's vector o, l2 = (o.x o.x + o.y o.y) + o.z o.z,
+ * n = o (1 / sqrt(l2)) where l2 is positive and finite, else +Z; quantised as
+ * tbni_unorm_from_signed does.
+ */
+
+KFN vi blend_quantise8(vf x)
+{
+    vf v = F_MUL(F_ADD(F_MUL(F_SET1(0.5f), x), F_SET1(0.5f)), F_SET1(255.0f));
+    vi i;
+    v = F_MIN(F_MAX(v, F_ZERO()), F_SET1(255.0f));
+    i = F_CVTT(v);
+    /* The compare's all-ones lanes are -1: subtracting adds one. */
+    return I_SUB(i, CAST_FI(F_CMPGE(F_SUB(v, I_CVT(i)), F_SET1(0.5f))));
+}
+
+KFN vf blend_channel(vi texels, int shift)
+{
+    vi c = I_AND(I_SRLI(texels, shift), I_SET1(0xff));
+    return F_SUB(F_MUL(I_CVT(c), F_SET1(2.0f / 255.0f)), F_SET1(1.0f));
+}
+
+KFN_LOOP size_t blend_rows(tbn_blend mode, const unsigned char *base, const unsigned char *detail, size_t count,
+                           unsigned char *out)
+{
+    const vf one = F_SET1(1.0f);
+    size_t j;
+    for (j = 0; j + W <= count; j += W) {
+        vi bt = I_LOADU(base + 4 * j), dt = I_LOADU(detail + 4 * j);
+        vf bx = blend_channel(bt, 0), by = blend_channel(bt, 8), bz = blend_channel(bt, 16);
+        vf dx = blend_channel(dt, 0), dy = blend_channel(dt, 8), dz = blend_channel(dt, 16);
+        vf ox, oy, oz, l2, inv, ok;
+        vi cx, cy, cz;
+        switch (mode) {
+        case TBN_BLEND_RNM: {
+            vf tz = F_ADD(bz, one), ux = F_XOR(dx, F_SET1(-0.0f)), uy = F_XOR(dy, F_SET1(-0.0f));
+            vf s = F_DIV(F_ADD(F_ADD(F_MUL(bx, ux), F_MUL(by, uy)), F_MUL(tz, dz)), tz);
+            ox = F_SUB(F_MUL(bx, s), ux);
+            oy = F_SUB(F_MUL(by, s), uy);
+            oz = F_SUB(F_MUL(tz, s), dz);
+            break;
+        }
+        case TBN_BLEND_UDN:
+            ox = F_ADD(bx, dx);
+            oy = F_ADD(by, dy);
+            oz = bz;
+            break;
+        case TBN_BLEND_WHITEOUT:
+            ox = F_ADD(bx, dx);
+            oy = F_ADD(by, dy);
+            oz = F_MUL(bz, dz);
+            break;
+        default:
+            ox = F_ADD(bx, dx);
+            oy = F_ADD(by, dy);
+            oz = F_ADD(bz, dz);
+            break;
+        }
+        l2 = F_ADD(F_ADD(F_MUL(ox, ox), F_MUL(oy, oy)), F_MUL(oz, oz));
+        inv = F_DIV(one, F_SQRT(l2));
+        ok = F_AND(F_CMPLT(F_ZERO(), l2), F_CMPLE(l2, F_SET1(FLT_MAX)));
+        cx = blend_quantise8(F_AND(ok, F_MUL(ox, inv)));
+        cy = blend_quantise8(F_AND(ok, F_MUL(oy, inv)));
+        cz = blend_quantise8(F_OR(F_AND(ok, F_MUL(oz, inv)), F_ANDNOT(ok, one)));
+        I_STOREU(out + 4 * j, I_OR(I_OR(cx, I_SLLI(cy, 8)), I_OR(I_SLLI(cz, 16), I_SET1((int)0xff000000u))));
+    }
+    return j;
+}
+
+KFN_EXPORT size_t KNAME(tbni_blend_rgba8_kernel)(tbn_blend mode, const unsigned char *base,
+                                                 const unsigned char *detail, size_t count, unsigned char *out)
+{
+    switch (mode) {
+    case TBN_BLEND_RNM: return blend_rows(TBN_BLEND_RNM, base, detail, count, out);
+    case TBN_BLEND_UDN: return blend_rows(TBN_BLEND_UDN, base, detail, count, out);
+    case TBN_BLEND_WHITEOUT: return blend_rows(TBN_BLEND_WHITEOUT, base, detail, count, out);
+    default: return blend_rows(TBN_BLEND_LINEAR, base, detail, count, out);
+    }
+}
