@@ -40,7 +40,8 @@
  *     The structs passed by pointer (tbn_mesh, tbn_image, tbn_height_options)
  *     are ordinary C objects and need their natural alignment.
  *   - Overlap: the functions on single vectors (tbn_triangle_basis, tbn_oct_*,
- *     tbn_frame, tbn_to_tangent, tbn_from_tangent, tbn_bump_*, tbn_displace)
+ *     tbn_frame, tbn_to_tangent, tbn_from_tangent, tbn_bump_*, tbn_displace,
+ *     tbn_blend_normal)
  *     read every input before they write, so an output may overlap any input,
  *     exactly or partly, by any number of bytes. The outputs of a function with
  *     two (tbn_triangle_basis, tbn_height_bump) must not overlap each other.

@@ -42,6 +42,10 @@ typedef struct every_output {
     float surface_point[12];
     uint8_t tangent_map[EC_MAP * EC_MAP * 4];
     uint8_t object_map[EC_MAP * EC_MAP * 4];
+    uint8_t mip[EC_MAP * EC_MAP];
+    float mip_lengths[EC_MAP * EC_MAP / 4];
+    uint8_t blended[EC_MAP * EC_MAP * 4];
+    float blend_one[3];
 } every_output;
 
 static inline void every_input_build(every_input *in)
@@ -174,6 +178,17 @@ static inline void every_call(const every_input *in, every_output *out, void *sc
         surface.pixel_frame = TBN_PIXEL_VERTEX_BITANGENT;
         out->status[s++] = tbn_tangent_to_object_map(&surface, out->texels, &tangent, TBN_GREEN_DOWN, &object, 0,
                                                      EC_MAP);
+    }
+    {
+        /* A mip level of the Sobel map with its lengths, and the tangent map
+         * over it. */
+        tbn_image mip = { out->mip, EC_MAP / 2, EC_MAP / 2, 0, TBN_FORMAT_RGBA8 };
+        tbn_image lengths = { out->mip_lengths, EC_MAP / 2, EC_MAP / 2, 0, TBN_FORMAT_R32F };
+        tbn_image tangent = { out->tangent_map, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
+        tbn_image blended = { out->blended, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
+        out->status[s++] = tbn_normal_mip(&n8, &mip, &lengths);
+        out->status[s++] = tbn_blend_normal_maps(TBN_BLEND_RNM, &n8, &tangent, &blended);
+        tbn_blend_normal(TBN_BLEND_WHITEOUT, in->unit_normals + 3, in->unit_normals + 6, out->blend_one);
     }
 }
 
