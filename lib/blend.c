@@ -52,8 +52,8 @@ static void blend_d(tbn_blend mode, const double b[3], const double d[3], double
 }
 
 /* blend_d in float for two 8-bit texels, decoded as c (2 / 255) - 1: the
- * mode's vector o, l2 = (o.x o.x + o.y o.y) + o.z o.z, n = o (1 / sqrt(l2))
- * where l2 is positive and finite, else +Z. */
+ * mode's vector o (RNM's scaled by t.z), l2 = (o.x o.x + o.y o.y) + o.z o.z,
+ * n = o (1 / sqrt(l2)) where l2 is positive and finite, else +Z. */
 static void blend8(tbn_blend mode, const unsigned char *bp, const unsigned char *dp, float n[3])
 {
     float b[3], d[3], o[3], l2;
@@ -64,11 +64,16 @@ static void blend8(tbn_blend mode, const unsigned char *bp, const unsigned char 
     }
     switch (mode) {
     case TBN_BLEND_RNM: {
+        /* t (t . u) / t.z - u scaled by t.z > 0: the same direction without
+         * the division. t.z = b.z + 1 is 0 only for code 0 (z = -1), which
+         * has no answer. */
         float tz = b[2] + 1.0f, ux = -d[0], uy = -d[1];
-        float s = (b[0] * ux + b[1] * uy + tz * d[2]) / tz;
-        o[0] = b[0] * s - ux;
-        o[1] = b[1] * s - uy;
-        o[2] = tz * s - d[2];
+        float s = b[0] * ux + b[1] * uy + tz * d[2];
+        o[0] = b[0] * s - ux * tz;
+        o[1] = b[1] * s - uy * tz;
+        o[2] = tz * s - d[2] * tz;
+        if (!(tz > 0.0f))
+            o[0] = o[1] = o[2] = 0.0f;
         break;
     }
     case TBN_BLEND_UDN:

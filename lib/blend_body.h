@@ -2,7 +2,8 @@
  * The RGBA8 blend kernels, written once over the SIMD vocabulary; included
  * by lib/blend_sse2.c and lib/blend_avx2.c. They repeat blend8 of
  * lib/blend.c operation for operation, in float: codes decoded as
- * c (2 / 255) - 1, the mode's vector o, l2 = (o.x o.x + o.y o.y) + o.z o.z,
+ * c (2 / 255) - 1, the mode's vector o (RNM's scaled by t.z, 0 where t.z is
+ * 0), l2 = (o.x o.x + o.y o.y) + o.z o.z,
  * n = o (1 / sqrt(l2)) where l2 is positive and finite, else +Z; quantised as
  * tbni_unorm_from_signed does.
  */
@@ -37,10 +38,11 @@ KFN_LOOP size_t blend_rows(tbn_blend mode, const unsigned char *base, const unsi
         switch (mode) {
         case TBN_BLEND_RNM: {
             vf tz = F_ADD(bz, one), ux = F_XOR(dx, F_SET1(-0.0f)), uy = F_XOR(dy, F_SET1(-0.0f));
-            vf s = F_DIV(F_ADD(F_ADD(F_MUL(bx, ux), F_MUL(by, uy)), F_MUL(tz, dz)), tz);
-            ox = F_SUB(F_MUL(bx, s), ux);
-            oy = F_SUB(F_MUL(by, s), uy);
-            oz = F_SUB(F_MUL(tz, s), dz);
+            vf s = F_ADD(F_ADD(F_MUL(bx, ux), F_MUL(by, uy)), F_MUL(tz, dz));
+            vf up = F_CMPLT(F_ZERO(), tz);
+            ox = F_AND(up, F_SUB(F_MUL(bx, s), F_MUL(ux, tz)));
+            oy = F_AND(up, F_SUB(F_MUL(by, s), F_MUL(uy, tz)));
+            oz = F_AND(up, F_SUB(F_MUL(tz, s), F_MUL(dz, tz)));
             break;
         }
         case TBN_BLEND_UDN:
