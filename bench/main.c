@@ -18,6 +18,7 @@ static const bench_module modules[] = {
     { "encode", bench_encode },
     { "texel", bench_texel },
     { "bvh", bench_bvh },
+    { "mip", bench_mip },
 };
 
 static void cpu_name(char *out, size_t n)

@@ -50,7 +50,8 @@ const char *tbni_level_name(tbni_level level)
 
 const char *tbni_simd_name(void)
 {
-    if (tbni_level_have(TBNI_LEVEL_AVX512) == TBNI_LEVEL_AVX512 && tbni_level_have(TBNI_LEVEL_BEST) != TBNI_LEVEL_AVX512)
+    if (tbni_level_have(TBNI_LEVEL_AVX512) == TBNI_LEVEL_AVX512 &&
+        tbni_level_have(TBNI_LEVEL_BEST) != TBNI_LEVEL_AVX512)
         return "avx2+fma (avx512f present, not used: it runs 512-bit operations in halves; sse2 baseline)";
     switch (tbni_level_have(TBNI_LEVEL_BEST)) {
     case TBNI_LEVEL_AVX512: return "avx2+fma, avx512f for height maps (sse2 baseline)";

@@ -105,10 +105,18 @@ KFN void v_store3(unsigned char *p, vf x, vf y, vf z, int streaming)
         __m128 qx, qy, qz, a, b, t, u, v;
         float *f = (float *)(void *)(p + 48 * q);
         switch (q) {
-        case 0: qx = _mm512_extractf32x4_ps(x, 0); qy = _mm512_extractf32x4_ps(y, 0); qz = _mm512_extractf32x4_ps(z, 0); break;
-        case 1: qx = _mm512_extractf32x4_ps(x, 1); qy = _mm512_extractf32x4_ps(y, 1); qz = _mm512_extractf32x4_ps(z, 1); break;
-        case 2: qx = _mm512_extractf32x4_ps(x, 2); qy = _mm512_extractf32x4_ps(y, 2); qz = _mm512_extractf32x4_ps(z, 2); break;
-        default: qx = _mm512_extractf32x4_ps(x, 3); qy = _mm512_extractf32x4_ps(y, 3); qz = _mm512_extractf32x4_ps(z, 3); break;
+        case 0:
+            qx = _mm512_extractf32x4_ps(x, 0), qy = _mm512_extractf32x4_ps(y, 0), qz = _mm512_extractf32x4_ps(z, 0);
+            break;
+        case 1:
+            qx = _mm512_extractf32x4_ps(x, 1), qy = _mm512_extractf32x4_ps(y, 1), qz = _mm512_extractf32x4_ps(z, 1);
+            break;
+        case 2:
+            qx = _mm512_extractf32x4_ps(x, 2), qy = _mm512_extractf32x4_ps(y, 2), qz = _mm512_extractf32x4_ps(z, 2);
+            break;
+        default:
+            qx = _mm512_extractf32x4_ps(x, 3), qy = _mm512_extractf32x4_ps(y, 3), qz = _mm512_extractf32x4_ps(z, 3);
+            break;
         }
         a = _mm_unpacklo_ps(qx, qy);
         b = _mm_unpackhi_ps(qx, qy);

@@ -46,6 +46,10 @@ typedef struct every_output {
     uint8_t object_map[EC_MAP * EC_MAP * 4];
     tbn_hit hits[2][EC_RAYS]; /* into the shared BVH, and into the thread's own */
     int hit[2][EC_RAYS];
+    uint8_t mip[EC_MAP * EC_MAP];
+    float mip_lengths[EC_MAP * EC_MAP / 4];
+    uint8_t blended[EC_MAP * EC_MAP * 4];
+    float blend_one[3];
 } every_output;
 
 static inline void every_input_build(every_input *in)
@@ -201,6 +205,15 @@ static inline void every_call(const every_input *in, every_output *out, void *sc
                 out->hit[b][k] = tbn_bvh_raycast(b ? scratch : (const void *)in->bvh, o, d, 0.0f, INFINITY,
                                                  &out->hits[b][k]);
             }
+        /* A mip level of the Sobel map with its lengths, and the tangent map
+         * over it. */
+        tbn_image mip = { out->mip, EC_MAP / 2, EC_MAP / 2, 0, TBN_FORMAT_RGBA8 };
+        tbn_image lengths = { out->mip_lengths, EC_MAP / 2, EC_MAP / 2, 0, TBN_FORMAT_R32F };
+        tbn_image tangent = { out->tangent_map, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
+        tbn_image blended = { out->blended, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
+        out->status[s++] = tbn_normal_mip(&n8, &mip, &lengths);
+        out->status[s++] = tbn_blend_normal_maps(TBN_BLEND_RNM, &n8, &tangent, &blended);
+        tbn_blend_normal(TBN_BLEND_WHITEOUT, in->unit_normals + 3, in->unit_normals + 6, out->blend_one);
     }
 }
 
