@@ -496,21 +496,22 @@ int tbni_bvh_triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *
  * and of the triangle test's t, and above the float rounding of t. */
 #define BOX_MARGIN (1.0 / 1048576.0)
 
-/* Whether the ray meets the box at some t in [t_lo, t_hi]; *near receives the
- * entry t (widened). Rays with a zero direction component take this path. */
-static bool box_hit_slow(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
+/* The ray's interval through a box, each end widened by BOX_MARGIN; false
+ * when a zero direction component leaves the ray outside the box's slab. */
+static bool box_interval(const tbni_bvh_ray *r, const float lo[3], const float hi[3], double *tn_out,
+                         double *tf_out)
 {
     double tn = -HUGE_VAL, tf = HUGE_VAL;
     int k;
     for (k = 0; k < 3; k++) {
         double t0, t1;
         if (r->zero_axes & (1u << k)) {
-            if (r->o[k] < (double)n->lo[k] || r->o[k] > (double)n->hi[k])
+            if (r->o[k] < (double)lo[k] || r->o[k] > (double)hi[k])
                 return false;
             continue;
         }
-        t0 = ((double)n->lo[k] - r->o[k]) * r->inv[k];
-        t1 = ((double)n->hi[k] - r->o[k]) * r->inv[k];
+        t0 = ((double)lo[k] - r->o[k]) * r->inv[k];
+        t1 = ((double)hi[k] - r->o[k]) * r->inv[k];
         if (r->inv[k] < 0.0) {
             double s = t0;
             t0 = t1;
@@ -519,11 +520,17 @@ static bool box_hit_slow(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t
         tn = t0 > tn ? t0 : tn;
         tf = t1 < tf ? t1 : tf;
     }
-    tn -= fabs(tn) * BOX_MARGIN;
-    tf += fabs(tf) * BOX_MARGIN;
-    if (tn > tf)
-        return false;
-    if (tf < t_lo || tn > t_hi)
+    *tn_out = tn - fabs(tn) * BOX_MARGIN;
+    *tf_out = tf + fabs(tf) * BOX_MARGIN;
+    return true;
+}
+
+/* Whether the ray meets the box at some t in [t_lo, t_hi]; *near receives the
+ * entry t (widened). Rays with a zero direction component take this path. */
+static bool box_hit_slow(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
+{
+    double tn, tf;
+    if (!box_interval(r, n->lo, n->hi, &tn, &tf) || tn > tf || tf < t_lo || tn > t_hi)
         return false;
     *near = tn;
     return true;
@@ -554,35 +561,6 @@ static inline bool box_hit(const tbni_bvh_ray *r, const unsigned near_i[3], cons
     tf += fabs(tf) * BOX_MARGIN;
     *near = tn;
     return tn <= tf && tf >= t_lo && tn <= t_hi;
-}
-
-/* The ray's interval through a box, widened as box_hit widens it; false
- * when a zero direction component leaves the ray outside the box's slab. */
-static bool box_interval(const tbni_bvh_ray *r, const float lo[3], const float hi[3], double *tn_out,
-                         double *tf_out)
-{
-    double tn = -HUGE_VAL, tf = HUGE_VAL;
-    int k;
-    for (k = 0; k < 3; k++) {
-        double t0, t1;
-        if (r->zero_axes & (1u << k)) {
-            if (r->o[k] < (double)lo[k] || r->o[k] > (double)hi[k])
-                return false;
-            continue;
-        }
-        t0 = ((double)lo[k] - r->o[k]) * r->inv[k];
-        t1 = ((double)hi[k] - r->o[k]) * r->inv[k];
-        if (r->inv[k] < 0.0) {
-            double s = t0;
-            t0 = t1;
-            t1 = s;
-        }
-        tn = t0 > tn ? t0 : tn;
-        tf = t1 < tf ? t1 : tf;
-    }
-    *tn_out = tn - fabs(tn) * BOX_MARGIN;
-    *tf_out = tf + fabs(tf) * BOX_MARGIN;
-    return true;
 }
 
 /* A hit counts only where its float t lies in the ray's interval through
