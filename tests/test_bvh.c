@@ -63,6 +63,15 @@ static void random_soup(soup *s, size_t n, double size, uint64_t *rng)
     }
 }
 
+/* Rays per soup, 25000 unless TBN_BVH_TEST_RAYS says fewer: the valgrind
+ * pass of CI runs the brute force on a smaller sample. */
+static size_t test_rays(void)
+{
+    const char *env = getenv("TBN_BVH_TEST_RAYS");
+    long n = env ? atol(env) : 0;
+    return n > 0 && n < 25000 ? (size_t)n : 25000;
+}
+
 /* The icosahedron subdivided `levels` times, vertices shared (welded by
  * construction through an edge-midpoint table), projected onto the unit
  * sphere: closed, every edge shared by two triangles. */
@@ -349,7 +358,7 @@ START_TEST(soup_matches_brute_force)
     uint64_t rng = 0x5EED0000u + (uint64_t)_i;
     soup s;
     void *bvh;
-    size_t r, hits = 0, rays = 25000, nt = _i == 3 ? 4000 : 1500;
+    size_t r, hits = 0, rays = test_rays(), nt = _i == 3 ? 4000 : 1500;
     random_soup(&s, nt, sizes[_i], &rng);
     bvh = build(&s, NULL);
     for (r = 0; r < rays; r++) {
@@ -439,14 +448,15 @@ START_TEST(closed_icosphere_has_no_cracks)
 {
     soup s;
     void *bvh;
-    size_t e, nt, misses = 0, rays = 0;
+    size_t e, nt, misses = 0, rays = 0, step = 25000 / test_rays();
     uint64_t rng = 1234;
     static const float inner[4][3] = { { 0, 0, 0 }, { 0.1f, -0.2f, 0.05f }, { -0.3f, 0.3f, 0.3f },
                                        { 0.5f, 0.01f, -0.4f } };
     icosphere(&s, 4); /* 5120 triangles */
     nt = s.ni / 3;
     bvh = build(&s, NULL);
-    for (e = 0; e < s.ni; e++) {
+    /* Every edge, or every step-th on a smaller sample. */
+    for (e = 0; e < s.ni; e += step) {
         const float *a = s.p + 3 * (size_t)s.ix[e];
         const float *b = s.p + 3 * (size_t)s.ix[e / 3 * 3 + (e + 1) % 3];
         int q, f;
@@ -477,7 +487,7 @@ START_TEST(closed_icosphere_has_no_cracks)
         }
     }
     ck_assert_uint_eq(misses, 0);
-    ck_assert_uint_gt(rays, 20 * nt);
+    ck_assert_uint_gt(rays, 20 * nt / step);
     free(bvh);
     soup_free(&s);
 }
