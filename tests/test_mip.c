@@ -1,6 +1,14 @@
 /* Normal-map mip levels and blends: tbn_normal_mip against a double-precision
  * box filter written here, the kernels against the scalar reference, the
  * blends against their formulas, and hostile input. */
+/* gcc 12's basic-block (SLP) vectorizer at -O3 changes this file's double
+ * reference values of the blend formulas by up to 3 float ulps on some inputs
+ * (the library's own results were checked equal to the formula on those
+ * inputs, in every build). The reference must be the plain arithmetic, so
+ * this file keeps that pass off. */
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC optimize("no-tree-slp-vectorize")
+#endif
 #include "testutil.h"
 
 #include "mip_internal.h"
