@@ -446,8 +446,8 @@ START_TEST(blend_matches_the_formulas)
         random_unit(&rng, b);
         random_unit(&rng, d);
         for (k = 0; k < 3; k++) {
-            bd[k] = b[k];
-            dd[k] = d[k];
+            bd[k] = (double)b[k];
+            dd[k] = (double)d[k];
         }
         formula(mode, bd, dd, od);
         tbn_blend_normal(mode, b, d, o);
