@@ -123,6 +123,7 @@ endif
 include mk/texel.am
 include mk/bvh.am
 include mk/mip.am
+include mk/bake.am
 
 # The CMake package: lib/cmake/tbn/tbnConfig.cmake and its version file,
 # written at install time so that they name the folders really installed to

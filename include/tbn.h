@@ -22,6 +22,8 @@
  *   9. Ray casting               tbn_bvh_size, tbn_bvh_build, tbn_bvh_raycast
  *  10. Normal-map mip levels and blending
  *                                tbn_normal_mip, tbn_blend_normal, tbn_blend_normal_maps
+ *  11. Baking from a detailed mesh
+ *                                tbn_bake_options, tbn_bake_rows, tbn_average_normals
  *
  * Conventions shared by every function (doc/conventions.md draws them):
  *   - Vectors are float arrays: float v[3]; tangents float t[4], xyz then w = +1 or -1.
@@ -1010,6 +1012,140 @@ void tbn_blend_normal(tbn_blend mode, const float base[3], const float detail[3]
  * whose pixel span overlaps base's or detail's. Nothing is written unless the
  * call returns TBN_OK. No allocation; thread-safe. */
 tbn_status tbn_blend_normal_maps(tbn_blend mode, const tbn_image *base, const tbn_image *detail, tbn_image *out);
+
+/* ======================================================================
+ * 11. Baking from a detailed mesh
+ * ====================================================================== */
+
+/* The largest supersample tbn_bake_rows takes: 16 x 16 = 256 rays a texel. */
+#define TBN_BAKE_MAX_SUPERSAMPLE 16u
+
+/* How tbn_bake_rows searches the detailed mesh and what it stores.
+ * Defaults (tbn_bake_options_default): 0, 0, 1, TBN_GREEN_UP, NULL, 0, 1.
+ *   max_front: how far outside the low surface the search starts, along the
+ *     ray direction, in position units; 0 asks for the default, 1% of the
+ *     diagonal of the detailed mesh's bounding box (of its triangles with
+ *     finite corners, as the BVH holds them).
+ *   max_rear: how far inside the low surface the search goes; 0 asks for the
+ *     same default.
+ *   smooth: 1 stores the detailed mesh's vertex normals interpolated at the
+ *     hit (normalised); 0 its face normal there (the winding's normal,
+ *     (p1 - p0) x (p2 - p0) normalised).
+ *   green: the green convention of the tangent-space output (tbn_green).
+ *   ray_normals: NULL casts rays along the low surface's interpolated unit
+ *     normal. Otherwise one normal a vertex of the low mesh (3 floats,
+ *     ray_normals_stride bytes apart, 0 = packed) interpolated and normalised
+ *     for the ray direction only, for example tbn_average_normals' smoothed
+ *     cage, so that hard edges and UV seams, whose split normals leave gaps
+ *     between the faces' rays, are searched without gaps; the frame, the
+ *     miss value and the displacement's axis stay the surface's own normal.
+ *   supersample: n casts n x n rays a texel, one at each centre of an n x n
+ *     grid over the texel ((i + 0.5) / n texels from its corner in each
+ *     axis), every one evaluated on the texel's triangle with barycentrics
+ *     extrapolated past its edges (through the triangle's UVs), and averages
+ *     them: the tangent-space and object-space vectors summed and
+ *     normalised, the displacements' mean. 1 casts the centre ray alone (the
+ *     texel map's barycentrics, no UV is read). */
+typedef struct tbn_bake_options {
+    float        max_front;
+    float        max_rear;
+    int          smooth;
+    tbn_green    green;
+    const float *ray_normals;
+    size_t       ray_normals_stride;
+    uint32_t     supersample;
+} tbn_bake_options;
+
+/* Fills options with the defaults above. Does nothing when options is NULL. */
+void tbn_bake_options_default(tbn_bake_options *options);
+
+/* The bytes of scratch tbn_average_normals needs for vertex_count vertices:
+ * a hash table of positions and a double sum a vertex, 40 bytes a vertex at
+ * most. 0 when the size overflows size_t or vertex_count is 0 or above
+ * 2^32 - 2. */
+size_t tbn_average_normals_scratch_size(size_t vertex_count);
+
+/* The smoothed cage of a mesh: per vertex, the normalised sum of the normals
+ * of every vertex whose position is bitwise equal to its own (itself
+ * included), so vertices split at hard edges or UV seams get one shared
+ * direction. Linear time (a hash of the positions' bits). The sum is in
+ * double; a normal with a NaN or Inf component is left out of every sum; a
+ * sum that is zero (normals that cancel, or none finite) gives the vertex's
+ * own normal normalised, or (0, 0, 1) when that is zero or not finite.
+ * Positions are compared as bits: -0 and +0 differ, and NaNs group only with
+ * the same bits.
+ *   mesh: positions and normals over vertex_count vertices; indices and
+ *     texcoords are not read.
+ *   out_normals: 3 floats a vertex, packed; it must not overlap the mesh's
+ *     arrays or scratch.
+ * Returns TBN_E_NULL when mesh, positions, normals or out_normals is NULL;
+ * TBN_E_RANGE for a bad stride or span, or a vertex_count that
+ * tbn_average_normals_scratch_size refuses; TBN_E_SCRATCH when scratch is
+ * NULL or smaller than that size. Writes nothing on failure. Reentrant. */
+tbn_status tbn_average_normals(const tbn_mesh *mesh, float *out_normals, void *scratch, size_t scratch_size);
+
+/* Bakes the detailed mesh high into rows [row_begin, row_end) of the low
+ * surface's maps. For every texel of those rows with a triangle, and each of
+ * its supersample rays: P and N^ are the low surface's position and unit
+ * interpolated vertex normal at the ray's barycentrics, D the ray direction
+ * (N^, or the interpolated ray_normals), and the ray starts at
+ * P + max_front D toward -D over t in [0, max_front + max_rear]
+ * (tbn_bvh_raycast: the first hit, either face). What the hit gives:
+ *   tangent_normals: the detailed normal n in the low surface's tangent
+ *     space through the exact inverse of its pixel frame at the ray's
+ *     barycentrics: (x, y, z) solving x T + y B + z N = n, normalised, as
+ *     tbn_object_to_tangent_map solves it (with its singular-frame
+ *     fallback), so that the renderer's normalize(x T + y B + z N) gives n
+ *     back; stored by green.
+ *   object_normals: n itself.
+ *   displacement: R32F, the signed distance (P_hit - P) . N^, positive
+ *     outside, so that tbn_displace with scale 1 and midlevel 0 moves the
+ *     low surface onto the detailed one.
+ * A ray that misses gives the low surface's own normal there ((0, 0, 1) in
+ * tangent space, N^ in object space) and displacement 0; so does a hit on a
+ * triangle of high whose indices are at or past its vertex_count, or whose
+ * normal cannot be normalised. *misses (may be NULL) receives the number of
+ * texels in the rows at least one of whose rays missed. A texel whose N^ is
+ * zero or not finite (a NaN input) casts no ray and counts as missed, with
+ * (0, 0, 1) in both spaces.
+ *   low: the surface the maps belong to (positions, normals, tangents and
+ *     pixel frame; texcoords only when supersample > 1).
+ *   texels: its texel map (tbn_texel_map, perhaps tbn_texel_dilate), of the
+ *     outputs' width and height.
+ *   high: the detailed mesh (positions; normals when smooth) and bvh, its
+ *     tbn_bvh_build; high must be the mesh the BVH was built from, checked by
+ *     its triangle count. high's indices are read only at hits.
+ *   tangent_normals: NULL or any normal format (RG8, RG16, RGB8, RGBA8,
+ *     RGB16, RGBA16, RGB32F); object_normals: NULL or RGB8, RGBA8, RGB16,
+ *     RGBA16, RGB32F; both stored as tbn_object_to_tangent_map stores them.
+ *     displacement: NULL or R32F. At least one is given; all given have one
+ *     width and height and no two overlap.
+ * Only texels with a triangle are written, so rows may be baked in any
+ * split, by any number of threads at once into the same images, and give the
+ * same bytes as one call.
+ * Returns TBN_E_NULL when low, texels, high, bvh or options is NULL, every
+ * output is NULL, an image's pixels are NULL, or an attribute the call needs
+ * is; TBN_E_FORMAT for an output format its role does not take; TBN_E_RANGE
+ * for what tbn_object_to_tangent_map checks of low, texels and the images
+ * (the texels' corner indices included), a bvh that holds no BVH or was
+ * built from a mesh with another triangle count, a bad high mesh (stride,
+ * span, corner count), a max_front or max_rear that is negative or not
+ * finite, smooth other than 0 and 1, green out of range, a bad
+ * ray_normals_stride or span, or supersample 0 or above
+ * TBN_BAKE_MAX_SUPERSAMPLE. Everything is checked before anything is
+ * written. Allocates nothing; reentrant. */
+tbn_status tbn_bake_rows(const tbn_surface *low, const tbn_texel *texels, const tbn_mesh *high, const void *bvh,
+                         const tbn_bake_options *options, tbn_image *tangent_normals, tbn_image *object_normals,
+                         tbn_image *displacement, uint32_t row_begin, uint32_t row_end, size_t *misses);
+
+/* tbn_bake_rows that also records where rays missed: miss_map (NULL, R8 or
+ * R32F, of the outputs' size, overlapping none of them) receives, at each
+ * texel with a triangle, the fraction of its rays that missed (R8 as
+ * round(255 f)). It also counts as an output: it alone may be given. */
+tbn_status tbn_bake_rows_with_misses(const tbn_surface *low, const tbn_texel *texels, const tbn_mesh *high,
+                                     const void *bvh, const tbn_bake_options *options, tbn_image *tangent_normals,
+                                     tbn_image *object_normals, tbn_image *displacement, tbn_image *miss_map,
+                                     uint32_t row_begin, uint32_t row_end, size_t *misses);
 
 #ifdef __cplusplus
 }

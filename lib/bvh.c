@@ -408,6 +408,12 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     }
 
     memset(&h, 0, sizeof h);
+    if (node_count > 0) {
+        memcpy(h.lo, nodes[0].lo, sizeof h.lo);
+        memcpy(h.hi, nodes[0].hi, sizeof h.hi);
+    } else {
+        box_empty(h.lo, h.hi);
+    }
     h.magic = TBNI_BVH_MAGIC;
     h.data_offset = (uint32_t)(data - base);
     h.node_count = (uint32_t)node_count;

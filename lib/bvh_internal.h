@@ -43,7 +43,10 @@ typedef struct tbni_bvh_header {
     uint32_t mesh_triangles;  /* triangles of the mesh built from */
     uint32_t depth;           /* levels below the root */
     uint64_t size;            /* tbn_bvh_size of the mesh */
+    float lo[3], hi[3];       /* the stored triangles' bounding box; lo > hi when there are none */
 } tbni_bvh_header;
+
+_Static_assert(sizeof(tbni_bvh_header) <= TBNI_BVH_HEADER, "tbni_bvh_header fits its space");
 
 /* count = 0: an inner node whose children are nodes first and first + 1;
  * count > 0: a leaf over records [first, first + count). */

@@ -160,6 +160,11 @@ typedef struct tbni_mesh {
  * Reads every index once. */
 tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out);
 
+/* tbni_mesh_check without reading the indices: the index array's span and
+ * shape only. For functions that read few of a large mesh's indices; they
+ * must check each index they read against vertex_count. */
+tbn_status tbni_mesh_check_unscanned(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out);
+
 /* The check of the functions that ignore indices: every attribute in needs
  * over vertex_count vertices, and no index at all (any vertex count). */
 tbn_status tbni_mesh_check_vertices(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out);

@@ -31,7 +31,7 @@ static tbn_status check_attribute(const float *data, size_t stride, size_t count
     return TBN_OK;
 }
 
-tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
+static tbn_status mesh_check(const tbn_mesh *mesh, unsigned needs, bool scan, tbni_mesh *out)
 {
     tbni_mesh m;
     tbn_status status;
@@ -67,12 +67,22 @@ tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
     if (mesh->indices) {
         if (tbni_check_array(mesh->indices, mesh->index_count, 0, sizeof(uint32_t)) != TBN_OK)
             return TBN_E_RANGE;
-        for (i = 0; i < mesh->index_count; i++)
+        for (i = 0; scan && i < mesh->index_count; i++)
             if ((size_t)tbni_index(mesh->indices, i) >= mesh->vertex_count)
                 return TBN_E_RANGE;
     }
     *out = m;
     return TBN_OK;
+}
+
+tbn_status tbni_mesh_check(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
+{
+    return mesh_check(mesh, needs, true, out);
+}
+
+tbn_status tbni_mesh_check_unscanned(const tbn_mesh *mesh, unsigned needs, tbni_mesh *out)
+{
+    return mesh_check(mesh, needs, false, out);
 }
 
 static const uint32_t no_indices[1] = { 0 };

@@ -18,8 +18,6 @@
 
 #include <float.h>
 
-static const uint32_t no_indices[1] = { 0 };
-
 tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool scan, tbni_surface *out)
 {
     tbn_status status;
@@ -27,28 +25,10 @@ tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool s
     if (!surface || !out)
         return TBN_E_NULL;
     needs |= TBNI_NEED_NORMALS;
-    if (scan) {
-        status = tbni_mesh_check(&surface->mesh, needs, &out->mesh);
-        if (status != TBN_OK)
-            return status;
-    } else {
-        /* The attributes alone (no index is read), then the index array's
-         * span and shape. */
-        tbn_mesh vertices_only = surface->mesh;
-        vertices_only.indices = no_indices;
-        vertices_only.index_count = 0;
-        status = tbni_mesh_check(&vertices_only, needs, &out->mesh);
-        if (status != TBN_OK)
-            return status;
-        out->mesh.indices = surface->mesh.indices;
-        out->mesh.corner_count = surface->mesh.indices ? surface->mesh.index_count : surface->mesh.vertex_count;
-        if (out->mesh.corner_count % 3 != 0)
-            return TBN_E_RANGE;
-        if (surface->mesh.indices &&
-            tbni_check_array(surface->mesh.indices, surface->mesh.index_count, 0, sizeof(uint32_t)) != TBN_OK)
-            return TBN_E_RANGE;
-        out->mesh.triangle_count = out->mesh.corner_count / 3;
-    }
+    status = scan ? tbni_mesh_check(&surface->mesh, needs, &out->mesh)
+                  : tbni_mesh_check_unscanned(&surface->mesh, needs, &out->mesh);
+    if (status != TBN_OK)
+        return status;
     if (!surface->tangents)
         return TBN_E_NULL;
     if (surface->tangents_per_corner != 0 && surface->tangents_per_corner != 1)
@@ -285,10 +265,10 @@ static void narrow_or_z(double v[3], float out[3])
 /* (x, y, z) with x T + y B + z N = n, by Cramer's rule: the cofactor rows
  * B x N, N x T, T x B over T . (B x N). Only the direction is kept, so the
  * determinant's sign replaces the division. */
-static inline void solve_frame(const float frame[9], const double bn[3], double det, const double n[3],
-                               float out[3])
+static inline void solve_direction(const float frame[9], const double bn[3], double det, const double n[3],
+                                   double v[3])
 {
-    double t[3], b[3], nn[3], c2[3], c3[3], v[3], sign = det < 0.0 ? -1.0 : 1.0;
+    double t[3], b[3], nn[3], c2[3], c3[3], sign = det < 0.0 ? -1.0 : 1.0;
     widen(frame, t, 3);
     widen(frame + 3, b, 3);
     widen(frame + 6, nn, 3);
@@ -297,7 +277,28 @@ static inline void solve_frame(const float frame[9], const double bn[3], double 
     v[0] = sign * tbni_dot3d(n, bn);
     v[1] = sign * tbni_dot3d(n, c2);
     v[2] = sign * tbni_dot3d(n, c3);
+}
+
+static inline void solve_frame(const float frame[9], const double bn[3], double det, const double n[3],
+                               float out[3])
+{
+    double v[3];
+    solve_direction(frame, bn, det, n, v);
     narrow_or_z(v, out);
+}
+
+void tbni_surface_tangent_of(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
+                             const double n[3], double out[3])
+{
+    float frame[9];
+    double bn[3], det;
+    (void)invertible_frame(c, pixel_frame, b1, b2, frame, bn, &det);
+    solve_direction(frame, bn, det, n, out);
+    if (!normalize_fast(out)) {
+        out[0] = 0.0;
+        out[1] = 0.0;
+        out[2] = 1.0;
+    }
 }
 
 static inline void apply_frame(const float frame[9], const double v[3], float out[3])

@@ -49,6 +49,13 @@ void tbni_surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float
 bool tbni_surface_invertible_frame(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
                                    float frame[9]);
 
+/* The tangent-space unit vector of object-space n at (b1, b2): the solve of
+ * the map conversions (x T + y B + z N = n on the invertible frame),
+ * normalised in double and not rounded; (0, 0, 1) when the solution is zero
+ * or not finite. */
+void tbni_surface_tangent_of(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
+                             const double n[3], double out[3]);
+
 /* The sub-texel grid of tbn_texel_map: UVs are snapped to 1/TBNI_TEXEL_SUB
  * texel. */
 #define TBNI_TEXEL_SUB 256

@@ -1,0 +1,607 @@
+/*
+ * Baking a detailed mesh into a low surface's maps (tbn_bake_rows) and the
+ * smoothed cage of split normals (tbn_average_normals).
+ *
+ * - The tangent-space output is the map conversions' exact inverse of the
+ *   pixel frame (tbni_surface_tangent_of), evaluated at each ray's own
+ *   barycentrics, so a bake and tbn_object_to_tangent_map of the same
+ *   object-space normals agree up to the float rounding of those normals.
+ * - Everything a ray needs is formed in double from the stored floats; only
+ *   the ray itself is rounded to float, as tbn_bvh_raycast takes it.
+ * - Nothing is written before every texel of the rows has been checked, so
+ *   a failed call leaves the images as they were; after that the loop cannot
+ *   fail.
+ */
+#include "texel_internal.h"
+#include "bvh_internal.h"
+#include "normal_texel.h"
+
+#include <float.h>
+
+void tbn_bake_options_default(tbn_bake_options *options)
+{
+    if (!options)
+        return;
+    options->max_front = 0.0f;
+    options->max_rear = 0.0f;
+    options->smooth = 1;
+    options->green = TBN_GREEN_UP;
+    options->ray_normals = NULL;
+    options->ray_normals_stride = 0;
+    options->supersample = 1;
+}
+
+/* ---- The smoothed cage ---- */
+
+/* The scratch: a table of 2^k slots (k the least with 2^k >= 2 n) holding
+ * the first vertex of each distinct position, then per vertex the slot of
+ * its position and per slot the double sum. */
+typedef struct cage_layout {
+    size_t slots, table_bytes, slot_of_bytes, sums_bytes, total;
+} cage_layout;
+
+static bool cage_layout_of(size_t vertex_count, cage_layout *l)
+{
+    size_t slots = 1, part;
+    if (vertex_count == 0 || vertex_count > (size_t)UINT32_MAX - 1u)
+        return false;
+    while (slots < vertex_count || slots - vertex_count < vertex_count) {
+        if (slots > SIZE_MAX / 2)
+            return false;
+        slots *= 2;
+    }
+    l->slots = slots;
+    if (!tbni_size_mul(slots, sizeof(uint32_t), &l->table_bytes) ||
+        !tbni_size_mul(vertex_count, sizeof(uint32_t), &l->slot_of_bytes) ||
+        !tbni_size_mul(vertex_count, 3 * sizeof(double), &l->sums_bytes))
+        return false;
+    /* Sums are indexed by the first vertex of a position, so they need one
+     * entry a vertex; 8 bytes of alignment slack keep them aligned in
+     * scratch of any address. */
+    if (!tbni_size_add(l->table_bytes, l->slot_of_bytes, &part) || !tbni_size_add(part, l->sums_bytes, &part) ||
+        !tbni_size_add(part, sizeof(double), &l->total))
+        return false;
+    return true;
+}
+
+size_t tbn_average_normals_scratch_size(size_t vertex_count)
+{
+    cage_layout l;
+    return cage_layout_of(vertex_count, &l) ? l.total : 0;
+}
+
+static uint32_t position_hash(const uint32_t bits[3])
+{
+    uint64_t h = (uint64_t)bits[0] * 0x9E3779B97F4A7C15u;
+    h ^= (uint64_t)bits[1] + 0x7F4A7C159E3779B9u + (h << 6) + (h >> 2);
+    h *= 0xBF58476D1CE4E5B9u;
+    h ^= (uint64_t)bits[2] + (h >> 31);
+    h *= 0x94D049BB133111EBu;
+    return (uint32_t)(h >> 32);
+}
+
+tbn_status tbn_average_normals(const tbn_mesh *mesh, float *out_normals, void *scratch, size_t scratch_size)
+{
+    tbni_mesh m;
+    cage_layout l;
+    tbn_status status;
+    uint32_t *table, *first_of;
+    unsigned char *sums_bytes;
+    size_t i, mask;
+    if (!mesh || !out_normals)
+        return TBN_E_NULL;
+    status = tbni_mesh_check_vertices(mesh, TBNI_NEED_POSITIONS | TBNI_NEED_NORMALS, &m);
+    if (status != TBN_OK)
+        return status;
+    if (!cage_layout_of(m.vertex_count, &l) ||
+        tbni_check_array(out_normals, m.vertex_count, 0, 3 * sizeof(float)) != TBN_OK)
+        return TBN_E_RANGE;
+    if (!scratch || scratch_size < l.total)
+        return TBN_E_SCRATCH;
+    table = (uint32_t *)scratch;
+    first_of = (uint32_t *)(void *)((unsigned char *)scratch + l.table_bytes);
+    sums_bytes = (unsigned char *)scratch + l.table_bytes + l.slot_of_bytes;
+    sums_bytes += (sizeof(double) - (uintptr_t)sums_bytes % sizeof(double)) % sizeof(double);
+    {
+        double (*sums)[3] = (double (*)[3])(void *)sums_bytes;
+        mask = l.slots - 1;
+        for (i = 0; i < l.slots; i++)
+            table[i] = UINT32_MAX;
+        /* Each vertex finds the first vertex with its position's bits and adds
+         * its normal to that vertex's sum. */
+        for (i = 0; i < m.vertex_count; i++) {
+            float p[3], n[3];
+            uint32_t bits[3], slot;
+            tbni_load3(m.positions, m.positions_stride, i, p);
+            memcpy(bits, p, sizeof bits);
+            slot = position_hash(bits) & (uint32_t)mask;
+            for (;;) {
+                uint32_t owner = table[slot];
+                if (owner == UINT32_MAX) {
+                    table[slot] = (uint32_t)i;
+                    sums[i][0] = sums[i][1] = sums[i][2] = 0.0;
+                    first_of[i] = (uint32_t)i;
+                    break;
+                }
+                {
+                    float q[3];
+                    tbni_load3(m.positions, m.positions_stride, owner, q);
+                    if (memcmp(p, q, sizeof p) == 0) {
+                        first_of[i] = owner;
+                        break;
+                    }
+                }
+                slot = (slot + 1) & (uint32_t)mask;
+            }
+            tbni_load3(m.normals, m.normals_stride, i, n);
+            if (tbni_isfinite3(n)) {
+                double *s = sums[first_of[i]];
+                s[0] += (double)n[0];
+                s[1] += (double)n[1];
+                s[2] += (double)n[2];
+            }
+        }
+        for (i = 0; i < m.vertex_count; i++) {
+            double v[3];
+            float out[3];
+            memcpy(v, sums[first_of[i]], sizeof v);
+            if (!tbni_normalize_d(v)) {
+                float n[3];
+                tbni_load3(m.normals, m.normals_stride, i, n);
+                tbni_widen3(n, v);
+                if (!tbni_isfinite3(n) || !tbni_normalize_d(v)) {
+                    v[0] = 0.0;
+                    v[1] = 0.0;
+                    v[2] = 1.0;
+                }
+            }
+            tbni_narrow3(v, out);
+            tbni_putf(out_normals + 3 * i, out, 3);
+        }
+    }
+    return TBN_OK;
+}
+
+/* ---- The bake ---- */
+
+typedef struct bake_output {
+    unsigned char *pixels;
+    size_t stride, bytes;
+    tbn_format format;
+} bake_output;
+
+typedef struct bake_job {
+    tbni_surface low;
+    tbni_mesh high;
+    const void *bvh;
+    const tbn_texel *texels;
+    uint32_t width, height;
+    bake_output tangent, object, displacement, miss;
+    bool has_tangent, has_object, has_displacement, has_miss;
+    double front, rear;
+    float t_max;
+    bool smooth;
+    double green;              /* -1 for TBN_GREEN_UP: the stored y is -y */
+    const unsigned char *ray_normals;
+    size_t ray_normals_stride;
+    uint32_t supersample;
+} bake_job;
+
+/* What a texel's rays add up to. */
+typedef struct texel_sum {
+    double tangent[3], object[3], displacement;
+    uint32_t rays, missed;
+} texel_sum;
+
+/* One triangle of the low surface, loaded once for all its texels. */
+typedef struct low_triangle {
+    tbni_corners corners;
+    float ray_normal[3][3];
+    /* d(b1, b2) per texel step in u and v, for sub-texel rays; usable is
+     * false when the UV triangle has no inverse. */
+    double db1_du, db2_du, db1_dv, db2_dv;
+    bool usable;
+} low_triangle;
+
+static void load_triangle(const bake_job *job, uint32_t tri, low_triangle *lt)
+{
+    int k;
+    tbni_surface_corners(&job->low, tri, &lt->corners);
+    if (job->ray_normals)
+        for (k = 0; k < 3; k++)
+            tbni_load3(job->ray_normals, job->ray_normals_stride,
+                       tbni_corner_vertex(&job->low.mesh, 3 * (size_t)tri + (size_t)k), lt->ray_normal[k]);
+    lt->usable = false;
+    if (job->supersample > 1) {
+        float uv[3][2];
+        double s1, t1, s2, t2, det;
+        for (k = 0; k < 3; k++)
+            tbni_load2(job->low.mesh.texcoords, job->low.mesh.texcoords_stride,
+                       tbni_corner_vertex(&job->low.mesh, 3 * (size_t)tri + (size_t)k), uv[k]);
+        s1 = (double)uv[1][0] - (double)uv[0][0];
+        t1 = (double)uv[1][1] - (double)uv[0][1];
+        s2 = (double)uv[2][0] - (double)uv[0][0];
+        t2 = (double)uv[2][1] - (double)uv[0][1];
+        det = s1 * t2 - s2 * t1;
+        if (det != 0.0 && isfinite(det)) {
+            /* (b1, b2) = M^-1 (du, dv) with M's columns (s1, t1), (s2, t2),
+             * one texel being 1 / width in u and 1 / height in v. */
+            double du = 1.0 / (double)job->width;
+            double dv = 1.0 / (double)job->height;
+            lt->db1_du = t2 / det * du;
+            lt->db2_du = -t1 / det * du;
+            lt->db1_dv = -s2 / det * dv;
+            lt->db2_dv = s1 / det * dv;
+            lt->usable = isfinite(lt->db1_du) && isfinite(lt->db2_du) && isfinite(lt->db1_dv) &&
+                         isfinite(lt->db2_dv);
+        }
+    }
+}
+
+/* sum_k w[k] v[k] in double; v is three triples. */
+static inline void interpolate3(const double w[3], const float *v, double out[3])
+{
+    int j;
+    for (j = 0; j < 3; j++)
+        out[j] = w[0] * (double)v[j] + w[1] * (double)v[3 + j] + w[2] * (double)v[6 + j];
+}
+
+/* The detailed mesh's normal at a hit; false when its corners cannot be
+ * read or it has no direction. */
+static bool hit_normal(const bake_job *job, const tbn_hit *hit, double n[3])
+{
+    size_t v[3];
+    int k;
+    for (k = 0; k < 3; k++) {
+        v[k] = tbni_corner_vertex(&job->high, 3 * (size_t)hit->triangle + (size_t)k);
+        if (v[k] >= job->high.vertex_count)
+            return false;
+    }
+    if (job->smooth) {
+        float c[3][3];
+        double w[3];
+        w[1] = (double)hit->b1;
+        w[2] = (double)hit->b2;
+        w[0] = 1.0 - w[1] - w[2];
+        for (k = 0; k < 3; k++)
+            tbni_load3(job->high.normals, job->high.normals_stride, v[k], c[k]);
+        interpolate3(w, &c[0][0], n);
+        if (tbni_normalize_d(n))
+            return true;
+    }
+    {
+        float p[3][3];
+        double a[3], b[3], e1[3], e2[3];
+        for (k = 0; k < 3; k++)
+            tbni_load3(job->high.positions, job->high.positions_stride, v[k], p[k]);
+        for (k = 0; k < 3; k++) {
+            a[k] = (double)p[0][k];
+            b[k] = (double)p[1][k];
+            e1[k] = b[k] - a[k];
+            e2[k] = (double)p[2][k] - a[k];
+        }
+        tbni_cross3d(e1, e2, n);
+        return tbni_normalize_d(n);
+    }
+}
+
+/* One ray at (b1, b2) of the texel's triangle, added to sum. */
+static void cast_ray(const bake_job *job, const low_triangle *lt, float b1, float b2, texel_sum *sum)
+{
+    const tbni_corners *c = &lt->corners;
+    double w[3], p[3], n[3], d[3], o[3];
+    float origin[3], direction[3];
+    tbn_hit hit;
+    int k;
+    bool missed = true;
+    w[1] = (double)b1;
+    w[2] = (double)b2;
+    w[0] = 1.0 - w[1] - w[2];
+    sum->rays++;
+    interpolate3(w, &c->n[0][0], n);
+    interpolate3(w, &c->p[0][0], p);
+    if (!tbni_normalize_d(n) || !isfinite(p[0] + p[1] + p[2])) {
+        sum->missed++;
+        sum->tangent[2] += 1.0;
+        sum->object[2] += 1.0;
+        return;
+    }
+    memcpy(d, n, sizeof d);
+    if (job->ray_normals) {
+        interpolate3(w, &lt->ray_normal[0][0], d);
+        if (!tbni_normalize_d(d))
+            memcpy(d, n, sizeof d);
+    }
+    for (k = 0; k < 3; k++) {
+        o[k] = p[k] + job->front * d[k];
+        origin[k] = (float)o[k];
+        direction[k] = (float)-d[k];
+    }
+    if (tbni_isfinite3(origin) && tbni_bvh_raycast_at(TBNI_LEVEL_BEST, job->bvh, origin, direction, 0.0f,
+                                                      job->t_max, &hit)) {
+        double hn[3];
+        if (hit_normal(job, &hit, hn)) {
+            double v[3], hit_p[3], disp = 0.0;
+            missed = false;
+            if (job->has_tangent) {
+                tbni_surface_tangent_of(c, job->low.pixel_frame, b1, b2, hn, v);
+                for (k = 0; k < 3; k++)
+                    sum->tangent[k] += v[k];
+            }
+            for (k = 0; k < 3; k++) {
+                sum->object[k] += hn[k];
+                hit_p[k] = (double)origin[k] + (double)hit.t * (double)direction[k];
+                disp += (hit_p[k] - p[k]) * n[k];
+            }
+            sum->displacement += disp;
+        }
+    }
+    if (missed) {
+        sum->missed++;
+        sum->tangent[2] += 1.0;
+        for (k = 0; k < 3; k++)
+            sum->object[k] += n[k];
+    }
+}
+
+static void unit_or_z(double v[3], float out[3])
+{
+    if (tbni_normalize_d(v)) {
+        tbni_narrow3(v, out);
+    } else {
+        out[0] = 0.0f;
+        out[1] = 0.0f;
+        out[2] = 1.0f;
+    }
+}
+
+static void store_texel(const bake_job *job, size_t r, size_t c, texel_sum *sum)
+{
+    if (job->has_tangent) {
+        float v[3];
+        unit_or_z(sum->tangent, v);
+        v[1] *= (float)job->green;
+        tbni_write_texel(job->tangent.pixels + r * job->tangent.stride + c * job->tangent.bytes,
+                         job->tangent.format, v);
+    }
+    if (job->has_object) {
+        float v[3];
+        unit_or_z(sum->object, v);
+        tbni_write_texel(job->object.pixels + r * job->object.stride + c * job->object.bytes, job->object.format,
+                         v);
+    }
+    if (job->has_displacement) {
+        float d = (float)(sum->displacement / (double)sum->rays);
+        memcpy(job->displacement.pixels + r * job->displacement.stride + c * sizeof(float), &d, sizeof d);
+    }
+    if (job->has_miss) {
+        double f = (double)sum->missed / (double)sum->rays;
+        unsigned char *px = job->miss.pixels + r * job->miss.stride + c * job->miss.bytes;
+        if (job->miss.format == TBN_FORMAT_R8) {
+            *px = (unsigned char)(f * 255.0 + 0.5);
+        } else {
+            float ff = (float)f;
+            memcpy(px, &ff, sizeof ff);
+        }
+    }
+}
+
+static size_t run(const bake_job *job, uint32_t row_begin, uint32_t row_end)
+{
+    low_triangle lt;
+    uint32_t last = TBN_NO_TRIANGLE, n = job->supersample;
+    size_t r, c, misses = 0;
+    for (r = row_begin; r < row_end; r++)
+        for (c = 0; c < job->width; c++) {
+            const tbn_texel *t = &job->texels[r * job->width + c];
+            texel_sum sum;
+            if (t->triangle == TBN_NO_TRIANGLE)
+                continue;
+            if (t->triangle != last) {
+                last = t->triangle;
+                load_triangle(job, last, &lt);
+            }
+            memset(&sum, 0, sizeof sum);
+            if (n == 1 || !lt.usable) {
+                cast_ray(job, &lt, t->b1, t->b2, &sum);
+            } else {
+                uint32_t i, j;
+                for (j = 0; j < n; j++)
+                    for (i = 0; i < n; i++) {
+                        double du = ((double)i + 0.5) / (double)n - 0.5;
+                        double dv = ((double)j + 0.5) / (double)n - 0.5;
+                        float b1 = (float)((double)t->b1 + du * lt.db1_du + dv * lt.db1_dv);
+                        float b2 = (float)((double)t->b2 + du * lt.db2_du + dv * lt.db2_dv);
+                        cast_ray(job, &lt, b1, b2, &sum);
+                    }
+            }
+            if (sum.missed > 0)
+                misses++;
+            store_texel(job, r, c, &sum);
+        }
+    return misses;
+}
+
+enum bake_role { ROLE_TANGENT, ROLE_OBJECT, ROLE_DISPLACEMENT, ROLE_MISS, ROLE_COUNT };
+
+static bool role_takes(enum bake_role role, tbn_format f)
+{
+    switch (role) {
+    case ROLE_TANGENT:
+        return tbni_is_normal_format(f);
+    case ROLE_OBJECT:
+        return tbni_is_object_format(f);
+    case ROLE_DISPLACEMENT:
+        return f == TBN_FORMAT_R32F;
+    default:
+        return f == TBN_FORMAT_R8 || f == TBN_FORMAT_R32F;
+    }
+}
+
+static tbn_status check_outputs(tbn_image *const images[ROLE_COUNT], bake_job *job)
+{
+    bake_output *outs[ROLE_COUNT];
+    bool *has[ROLE_COUNT];
+    size_t strides[ROLE_COUNT];
+    const tbn_image *first = NULL;
+    int i, j;
+    outs[ROLE_TANGENT] = &job->tangent;
+    outs[ROLE_OBJECT] = &job->object;
+    outs[ROLE_DISPLACEMENT] = &job->displacement;
+    outs[ROLE_MISS] = &job->miss;
+    has[ROLE_TANGENT] = &job->has_tangent;
+    has[ROLE_OBJECT] = &job->has_object;
+    has[ROLE_DISPLACEMENT] = &job->has_displacement;
+    has[ROLE_MISS] = &job->has_miss;
+    for (i = 0; i < ROLE_COUNT; i++) {
+        tbn_status status;
+        *has[i] = images[i] != NULL;
+        if (!images[i])
+            continue;
+        status = tbni_image_check(images[i], &strides[i]);
+        if (status != TBN_OK)
+            return status;
+        if (!role_takes((enum bake_role)i, images[i]->format))
+            return TBN_E_FORMAT;
+        if (!first)
+            first = images[i];
+        else if (images[i]->width != first->width || images[i]->height != first->height)
+            return TBN_E_RANGE;
+        for (j = 0; j < i; j++)
+            if (images[j] && tbni_images_overlap(images[i], strides[i], images[j], strides[j]))
+                return TBN_E_RANGE;
+        outs[i]->pixels = (unsigned char *)images[i]->pixels;
+        outs[i]->stride = strides[i];
+        outs[i]->bytes = tbni_format_bytes(images[i]->format);
+        outs[i]->format = images[i]->format;
+    }
+    if (!first)
+        return TBN_E_NULL;
+    job->width = first->width;
+    job->height = first->height;
+    return TBN_OK;
+}
+
+static bool distance_valid(float d)
+{
+    return isfinite(d) && d >= 0.0f;
+}
+
+/* The texels of the rows: a triangle of low (whose three indices are in
+ * range) or none, and finite barycentrics. */
+static tbn_status check_texels(const bake_job *job, uint32_t row_begin, uint32_t row_end)
+{
+    uint32_t last = TBN_NO_TRIANGLE;
+    size_t r, c;
+    int k;
+    for (r = row_begin; r < row_end; r++)
+        for (c = 0; c < job->width; c++) {
+            const tbn_texel *t = &job->texels[r * job->width + c];
+            if (t->triangle == TBN_NO_TRIANGLE)
+                continue;
+            if ((size_t)t->triangle >= job->low.mesh.triangle_count || !isfinite(t->b1) || !isfinite(t->b2))
+                return TBN_E_RANGE;
+            if (t->triangle == last)
+                continue;
+            for (k = 0; k < 3; k++)
+                if (tbni_corner_vertex(&job->low.mesh, 3 * (size_t)t->triangle + (size_t)k) >=
+                    job->low.mesh.vertex_count)
+                    return TBN_E_RANGE;
+            last = t->triangle;
+        }
+    return TBN_OK;
+}
+
+static tbn_status prepare(const tbn_surface *low, const tbn_texel *texels, const tbn_mesh *high, const void *bvh,
+                          const tbn_bake_options *options, tbn_image *const images[ROLE_COUNT], uint32_t row_begin,
+                          uint32_t row_end, bake_job *job)
+{
+    tbni_bvh_view view;
+    tbn_status status;
+    size_t texel_count;
+    double diagonal = 0.0, front, rear;
+    int k;
+    if (!low || !texels || !high || !bvh || !options)
+        return TBN_E_NULL;
+    memset(job, 0, sizeof *job);
+    status = check_outputs(images, job);
+    if (status != TBN_OK)
+        return status;
+    if (options->supersample == 0 || options->supersample > TBN_BAKE_MAX_SUPERSAMPLE ||
+        !distance_valid(options->max_front) || !distance_valid(options->max_rear) ||
+        (options->smooth != 0 && options->smooth != 1) || (unsigned)options->green > (unsigned)TBN_GREEN_DOWN)
+        return TBN_E_RANGE;
+    status = tbni_surface_check(low, TBNI_NEED_POSITIONS | (options->supersample > 1 ? TBNI_NEED_TEXCOORDS : 0u),
+                                false, &job->low);
+    if (status != TBN_OK)
+        return status;
+    if (options->ray_normals) {
+        if (tbni_check_array(options->ray_normals, job->low.mesh.vertex_count, options->ray_normals_stride,
+                             3 * sizeof(float)) != TBN_OK)
+            return TBN_E_RANGE;
+        job->ray_normals = (const unsigned char *)options->ray_normals;
+        job->ray_normals_stride = tbni_stride(options->ray_normals_stride, 3 * sizeof(float));
+    }
+    status = tbni_mesh_check_unscanned(high, TBNI_NEED_POSITIONS | (options->smooth ? TBNI_NEED_NORMALS : 0u),
+                                       &job->high);
+    if (status != TBN_OK)
+        return status;
+    if (!tbni_bvh_view_of(bvh, &view) || (size_t)view.header.mesh_triangles != job->high.triangle_count)
+        return TBN_E_RANGE;
+    if (row_begin > row_end || row_end > job->height)
+        return TBN_E_RANGE;
+    if (!tbni_size_mul(job->width, job->height, &texel_count) ||
+        tbni_check_array(texels, texel_count, 0, sizeof(tbn_texel)) != TBN_OK)
+        return TBN_E_RANGE;
+    job->texels = texels;
+    status = check_texels(job, row_begin, row_end);
+    if (status != TBN_OK)
+        return status;
+
+    if (view.header.lo[0] <= view.header.hi[0]) {
+        double e[3];
+        for (k = 0; k < 3; k++)
+            e[k] = (double)view.header.hi[k] - (double)view.header.lo[k];
+        diagonal = tbni_length3d(e);
+    }
+    front = options->max_front > 0.0f ? (double)options->max_front : 0.01 * diagonal;
+    rear = options->max_rear > 0.0f ? (double)options->max_rear : 0.01 * diagonal;
+    job->front = front;
+    job->rear = rear;
+    job->t_max = (float)(front + rear);
+    job->bvh = bvh;
+    job->smooth = options->smooth != 0;
+    job->green = options->green == TBN_GREEN_UP ? -1.0 : 1.0;
+    job->supersample = options->supersample;
+    return TBN_OK;
+}
+
+tbn_status tbn_bake_rows_with_misses(const tbn_surface *low, const tbn_texel *texels, const tbn_mesh *high,
+                                     const void *bvh, const tbn_bake_options *options, tbn_image *tangent_normals,
+                                     tbn_image *object_normals, tbn_image *displacement, tbn_image *miss_map,
+                                     uint32_t row_begin, uint32_t row_end, size_t *misses)
+{
+    bake_job job;
+    tbn_image *images[ROLE_COUNT];
+    tbn_status status;
+    size_t missed;
+    images[ROLE_TANGENT] = tangent_normals;
+    images[ROLE_OBJECT] = object_normals;
+    images[ROLE_DISPLACEMENT] = displacement;
+    images[ROLE_MISS] = miss_map;
+    status = prepare(low, texels, high, bvh, options, images, row_begin, row_end, &job);
+    if (status != TBN_OK)
+        return status;
+    missed = run(&job, row_begin, row_end);
+    if (misses)
+        *misses = missed;
+    return TBN_OK;
+}
+
+tbn_status tbn_bake_rows(const tbn_surface *low, const tbn_texel *texels, const tbn_mesh *high, const void *bvh,
+                         const tbn_bake_options *options, tbn_image *tangent_normals, tbn_image *object_normals,
+                         tbn_image *displacement, uint32_t row_begin, uint32_t row_end, size_t *misses)
+{
+    return tbn_bake_rows_with_misses(low, texels, high, bvh, options, tangent_normals, object_normals, displacement,
+                                     NULL, row_begin, row_end, misses);
+}
