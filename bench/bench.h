@@ -83,5 +83,6 @@ void bench_encode(bench_ctx *ctx);
 void bench_texel(bench_ctx *ctx);
 void bench_bvh(bench_ctx *ctx);
 void bench_mip(bench_ctx *ctx);
+void bench_bake(bench_ctx *ctx);
 
 #endif

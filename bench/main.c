@@ -19,6 +19,7 @@ static const bench_module modules[] = {
     { "texel", bench_texel },
     { "bvh", bench_bvh },
     { "mip", bench_mip },
+    { "bake", bench_bake },
 };
 
 static void cpu_name(char *out, size_t n)
