@@ -195,8 +195,10 @@ void bench_bake(bench_ctx *ctx)
     c.high = high_mesh;
     c.bvh = bvh;
     tbn_bake_options_default(&c.options);
-    c.options.max_front = 0.05f;
-    c.options.max_rear = 0.05f;
+    /* The low sphere's facets lie up to 0.025 inside the unit sphere and the
+     * bumps reach 0.02 either side of it. */
+    c.options.max_front = 0.1f;
+    c.options.max_rear = 0.1f;
 
     c.size = big;
     c.texels = texel_map(&low_mesh, big, &covered);

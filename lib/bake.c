@@ -145,11 +145,11 @@ tbn_status tbn_average_normals(const tbn_mesh *mesh, float *out_normals, void *s
             double v[3];
             float out[3];
             memcpy(v, sums[first_of[i]], sizeof v);
-            if (!tbni_normalize_d(v)) {
+            if (!tbni_normalize_fast_d(v)) {
                 float n[3];
                 tbni_load3(m.normals, m.normals_stride, i, n);
                 tbni_widen3(n, v);
-                if (!tbni_isfinite3(n) || !tbni_normalize_d(v)) {
+                if (!tbni_isfinite3(n) || !tbni_normalize_fast_d(v)) {
                     v[0] = 0.0;
                     v[1] = 0.0;
                     v[2] = 1.0;
@@ -266,7 +266,7 @@ static bool hit_normal(const bake_job *job, const tbn_hit *hit, double n[3])
         for (k = 0; k < 3; k++)
             tbni_load3(job->high.normals, job->high.normals_stride, v[k], c[k]);
         interpolate3(w, &c[0][0], n);
-        if (tbni_normalize_d(n))
+        if (tbni_normalize_fast_d(n))
             return true;
     }
     {
@@ -281,7 +281,7 @@ static bool hit_normal(const bake_job *job, const tbn_hit *hit, double n[3])
             e2[k] = (double)p[2][k] - a[k];
         }
         tbni_cross3d(e1, e2, n);
-        return tbni_normalize_d(n);
+        return tbni_normalize_fast_d(n);
     }
 }
 
@@ -300,7 +300,7 @@ static void cast_ray(const bake_job *job, const low_triangle *lt, float b1, floa
     sum->rays++;
     interpolate3(w, &c->n[0][0], n);
     interpolate3(w, &c->p[0][0], p);
-    if (!tbni_normalize_d(n) || !isfinite(p[0] + p[1] + p[2])) {
+    if (!tbni_normalize_fast_d(n) || !isfinite(p[0] + p[1] + p[2])) {
         sum->missed++;
         sum->tangent[2] += 1.0;
         sum->object[2] += 1.0;
@@ -309,7 +309,7 @@ static void cast_ray(const bake_job *job, const low_triangle *lt, float b1, floa
     memcpy(d, n, sizeof d);
     if (job->ray_normals) {
         interpolate3(w, &lt->ray_normal[0][0], d);
-        if (!tbni_normalize_d(d))
+        if (!tbni_normalize_fast_d(d))
             memcpy(d, n, sizeof d);
     }
     for (k = 0; k < 3; k++) {
@@ -344,9 +344,10 @@ static void cast_ray(const bake_job *job, const low_triangle *lt, float b1, floa
     }
 }
 
-static void unit_or_z(double v[3], float out[3])
+/* The texel's vector: one ray's unit vector as it is, a sum normalised. */
+static void unit_or_z(double v[3], uint32_t rays, float out[3])
 {
-    if (tbni_normalize_d(v)) {
+    if (rays == 1 || tbni_normalize_fast_d(v)) {
         tbni_narrow3(v, out);
     } else {
         out[0] = 0.0f;
@@ -359,14 +360,14 @@ static void store_texel(const bake_job *job, size_t r, size_t c, texel_sum *sum)
 {
     if (job->has_tangent) {
         float v[3];
-        unit_or_z(sum->tangent, v);
+        unit_or_z(sum->tangent, sum->rays, v);
         v[1] *= (float)job->green;
         tbni_write_texel(job->tangent.pixels + r * job->tangent.stride + c * job->tangent.bytes,
                          job->tangent.format, v);
     }
     if (job->has_object) {
         float v[3];
-        unit_or_z(sum->object, v);
+        unit_or_z(sum->object, sum->rays, v);
         tbni_write_texel(job->object.pixels + r * job->object.stride + c * job->object.bytes, job->object.format,
                          v);
     }

@@ -234,24 +234,9 @@ tbn_status tbn_surface_point(const tbn_surface *surface, uint32_t triangle, floa
 
 /* ---- Normal-map texels ---- */
 
-/* v / |v| with one square root where |v|^2 is safely inside double range,
- * tbni_normalize_d (which scales first) elsewhere. */
-static inline bool normalize_fast(double v[3])
-{
-    double l2 = tbni_dot3d(v, v);
-    if (l2 > 1e-280 && l2 < 1e280) {
-        double inv = 1.0 / sqrt(l2);
-        v[0] *= inv;
-        v[1] *= inv;
-        v[2] *= inv;
-        return true;
-    }
-    return tbni_normalize_d(v);
-}
-
 static void narrow_or_z(double v[3], float out[3])
 {
-    if (normalize_fast(v)) {
+    if (tbni_normalize_fast_d(v)) {
         out[0] = (float)v[0];
         out[1] = (float)v[1];
         out[2] = (float)v[2];
@@ -294,7 +279,7 @@ void tbni_surface_tangent_of(const tbni_corners *c, tbn_pixel_frame pixel_frame,
     double bn[3], det;
     (void)invertible_frame(c, pixel_frame, b1, b2, frame, bn, &det);
     solve_direction(frame, bn, det, n, out);
-    if (!normalize_fast(out)) {
+    if (!tbni_normalize_fast_d(out)) {
         out[0] = 0.0;
         out[1] = 0.0;
         out[2] = 1.0;
@@ -307,7 +292,7 @@ static inline void apply_frame(const float frame[9], const double v[3], float ou
     int k;
     for (k = 0; k < 3; k++)
         n[k] = (double)frame[k] * v[0] + (double)frame[3 + k] * v[1] + (double)frame[6 + k] * v[2];
-    if (normalize_fast(n)) {
+    if (tbni_normalize_fast_d(n)) {
         for (k = 0; k < 3; k++)
             out[k] = (float)n[k];
         return;

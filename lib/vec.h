@@ -78,6 +78,22 @@ static inline bool tbni_normalize_d(double v[3])
     return true;
 }
 
+/* tbni_normalize_d with one square root and one division where |v|^2 is
+ * safely inside double range (every vector of float-range components that is
+ * not tiny), the scaled path elsewhere. */
+static inline bool tbni_normalize_fast_d(double v[3])
+{
+    double l2 = tbni_dot3d(v, v);
+    if (l2 > 1e-280 && l2 < 1e280) {
+        double inv = 1.0 / sqrt(l2);
+        v[0] *= inv;
+        v[1] *= inv;
+        v[2] *= inv;
+        return true;
+    }
+    return tbni_normalize_d(v);
+}
+
 /* Duff et al.'s first basis vector: a unit vector orthogonal to the unit n,
  * from the sign of n.z (so it jumps where n.z changes sign, and nowhere
  * else). */

@@ -504,6 +504,23 @@ START_TEST(sphere_displacement_and_object_map)
      * about 6e-5. */
     ck_assert_msg(worst <= 1.5e-4, "max displacement error %g", worst);
     ck_assert_msg(asum / (double)n <= 0.05, "object map mean %g deg", asum / (double)n);
+    /* The object-space bake taken into tangent space by the map conversion
+     * is the tangent-space bake, to the float rounding of the object map. */
+    {
+        tbn_image tan = image_new(SPH_W, SPH_H, TBN_FORMAT_RGB32F, 12);
+        tbn_image conv = image_new(SPH_W, SPH_H, TBN_FORMAT_RGB32F, 12);
+        double worst_component = 0;
+        ASSERT_STATUS(tbn_bake_rows(&low, sc.texels, &high, sc.bvh, &sc.opt, &tan, NULL, NULL, 0, SPH_H, NULL),
+                      TBN_OK);
+        ASSERT_STATUS(tbn_object_to_tangent_map(&low, sc.texels, &obj, sc.opt.green, &conv, 0, SPH_H), TBN_OK);
+        for (i = 0; i < 3 * (size_t)SPH_W * SPH_H; i++) {
+            double e = fabs((double)((const float *)tan.pixels)[i] - (double)((const float *)conv.pixels)[i]);
+            worst_component = e > worst_component ? e : worst_component;
+        }
+        ck_assert_msg(worst_component <= 1e-6, "bake and conversion differ by %g", worst_component);
+        free(tan.pixels);
+        free(conv.pixels);
+    }
     free(disp.pixels);
     free(obj.pixels);
     sphere_case_free(&sc);
