@@ -40,8 +40,9 @@
  *     multiple of anything. The library reads and writes them through memcpy,
  *     which compiles to plain loads and stores (no call), so a vertex struct
  *     packed to odd offsets or a file image in memory is read where it lies.
- *     The structs passed by pointer (tbn_mesh, tbn_image, tbn_height_options)
- *     are ordinary C objects and need their natural alignment.
+ *     The structs passed by pointer (tbn_mesh, tbn_image, tbn_height_options,
+ *     tbn_surface, tbn_hit, tbn_bake_options) and arrays of tbn_texel are
+ *     ordinary C objects and need their natural alignment.
  *   - Overlap: the functions on single vectors (tbn_triangle_basis, tbn_oct_*,
  *     tbn_frame, tbn_to_tangent, tbn_from_tangent, tbn_bump_*, tbn_displace,
  *     tbn_blend_normal)
@@ -1060,9 +1061,9 @@ typedef struct tbn_bake_options {
 void tbn_bake_options_default(tbn_bake_options *options);
 
 /* The bytes of scratch tbn_average_normals needs for vertex_count vertices:
- * a hash table of positions and a double sum a vertex, 40 bytes a vertex at
- * most. 0 when the size overflows size_t or vertex_count is 0 or above
- * 2^32 - 2. */
+ * a hash table of positions and a double sum a vertex, at most 44 bytes a
+ * vertex plus 14. 0 when the size overflows size_t or vertex_count is 0 or
+ * above 2^32 - 2. */
 size_t tbn_average_normals_scratch_size(size_t vertex_count);
 
 /* The smoothed cage of a mesh: per vertex, the normalised sum of the normals

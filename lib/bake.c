@@ -33,16 +33,18 @@ void tbn_bake_options_default(tbn_bake_options *options)
 
 /* ---- The smoothed cage ---- */
 
-/* The scratch: a table of 2^k slots (k the least with 2^k >= 2 n) holding
- * the first vertex of each distinct position, then per vertex the slot of
- * its position and per slot the double sum. */
+/* The scratch, from its first 8-byte boundary (scratch may have any
+ * alignment): a table of 2^k slots (k the least with 2^k >= 2 n) holding
+ * the first vertex of each distinct position, per vertex the first vertex
+ * with its position, and per vertex a double sum (used by first vertices
+ * only), itself on an 8-byte boundary. */
 typedef struct cage_layout {
-    size_t slots, table_bytes, slot_of_bytes, sums_bytes, total;
+    size_t slots, table_bytes, first_bytes, sums_offset, total;
 } cage_layout;
 
 static bool cage_layout_of(size_t vertex_count, cage_layout *l)
 {
-    size_t slots = 1, part;
+    size_t slots = 1, part, sums_bytes;
     if (vertex_count == 0 || vertex_count > (size_t)UINT32_MAX - 1u)
         return false;
     while (slots < vertex_count || slots - vertex_count < vertex_count) {
@@ -52,14 +54,12 @@ static bool cage_layout_of(size_t vertex_count, cage_layout *l)
     }
     l->slots = slots;
     if (!tbni_size_mul(slots, sizeof(uint32_t), &l->table_bytes) ||
-        !tbni_size_mul(vertex_count, sizeof(uint32_t), &l->slot_of_bytes) ||
-        !tbni_size_mul(vertex_count, 3 * sizeof(double), &l->sums_bytes))
+        !tbni_size_mul(vertex_count, sizeof(uint32_t), &l->first_bytes) ||
+        !tbni_size_mul(vertex_count, 3 * sizeof(double), &sums_bytes) ||
+        !tbni_size_add(l->table_bytes, l->first_bytes, &part) || !tbni_size_add(part, 7, &part))
         return false;
-    /* Sums are indexed by the first vertex of a position, so they need one
-     * entry a vertex; 8 bytes of alignment slack keep them aligned in
-     * scratch of any address. */
-    if (!tbni_size_add(l->table_bytes, l->slot_of_bytes, &part) || !tbni_size_add(part, l->sums_bytes, &part) ||
-        !tbni_size_add(part, sizeof(double), &l->total))
+    l->sums_offset = part & ~(size_t)7;
+    if (!tbni_size_add(l->sums_offset, sums_bytes, &part) || !tbni_size_add(part, 7, &l->total))
         return false;
     return true;
 }
@@ -98,10 +98,13 @@ tbn_status tbn_average_normals(const tbn_mesh *mesh, float *out_normals, void *s
         return TBN_E_RANGE;
     if (!scratch || scratch_size < l.total)
         return TBN_E_SCRATCH;
-    table = (uint32_t *)scratch;
-    first_of = (uint32_t *)(void *)((unsigned char *)scratch + l.table_bytes);
-    sums_bytes = (unsigned char *)scratch + l.table_bytes + l.slot_of_bytes;
-    sums_bytes += (sizeof(double) - (uintptr_t)sums_bytes % sizeof(double)) % sizeof(double);
+    {
+        unsigned char *base = (unsigned char *)scratch;
+        base += (8 - (uintptr_t)base % 8) % 8;
+        table = (uint32_t *)(void *)base;
+        first_of = (uint32_t *)(void *)(base + l.table_bytes);
+        sums_bytes = base + l.sums_offset;
+    }
     {
         double (*sums)[3] = (double (*)[3])(void *)sums_bytes;
         mask = l.slots - 1;

@@ -50,6 +50,10 @@ typedef struct every_output {
     float mip_lengths[EC_MAP * EC_MAP / 4];
     uint8_t blended[EC_MAP * EC_MAP * 4];
     float blend_one[3];
+    uint8_t baked[EC_MAP * EC_MAP * 4];
+    float baked_heights[EC_MAP * EC_MAP];
+    size_t bake_misses;
+    float cage[EC_VERTS * 3];
 } every_output;
 
 static inline void every_input_build(every_input *in)
@@ -215,6 +219,27 @@ static inline void every_call(const every_input *in, every_output *out, void *sc
         out->status[s++] = tbn_blend_normal_maps(TBN_BLEND_RNM, &n8, &tangent, &blended);
         tbn_blend_normal(TBN_BLEND_WHITEOUT, in->unit_normals + 3, in->unit_normals + 6, out->blend_one);
     }
+    {
+        /* The sphere baked onto itself through the shared BVH, with rays
+         * along its smoothed cage and 2 x 2 rays a texel. */
+        tbn_surface low;
+        tbn_bake_options bake;
+        tbn_image baked = { out->baked, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
+        tbn_image heights = { out->baked_heights, EC_MAP, EC_MAP, 0, TBN_FORMAT_R32F };
+        memset(&low, 0, sizeof low);
+        low.mesh = mesh;
+        low.tangents = out->mikk;
+        low.tangents_per_corner = 1;
+        low.pixel_frame = TBN_PIXEL_MIKK;
+        out->status[s++] = tbn_average_normals(&mesh, out->cage, scratch, scratch_size);
+        tbn_bake_options_default(&bake);
+        bake.ray_normals = out->cage;
+        bake.supersample = 2;
+        out->status[s++] = tbn_bake_rows(&low, out->texels, &mesh, in->bvh, &bake, &baked, NULL, &heights, 0,
+                                         EC_MAP, &out->bake_misses);
+        out->status[s++] = tbn_bake_rows_with_misses(&low, out->texels, &mesh, in->bvh, &bake, NULL, NULL,
+                                                     &heights, NULL, 0, EC_MAP, NULL);
+    }
 }
 
 static inline size_t every_scratch_size(const every_input *in)
@@ -223,6 +248,8 @@ static inline size_t every_scratch_size(const every_input *in)
     size_t a = tbn_vertex_tangents_scratch_size(EC_VERTS), b = tbn_mikk_scratch_size(&mesh);
     size_t c = tbn_texel_dilate_scratch_size(EC_MAP, EC_MAP), d = tbn_bvh_size(&mesh);
     a = a > b ? a : b;
+    a = a > d ? a : d;
+    d = tbn_average_normals_scratch_size(EC_VERTS);
     a = a > d ? a : d;
     return a > c ? a : c;
 }

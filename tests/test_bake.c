@@ -907,10 +907,12 @@ START_TEST(average_normals_of_a_cube)
     split_cube(&m);
     mesh = mesh_of(&m);
     size = tbn_average_normals_scratch_size(m.nv);
-    ck_assert(size > 0 && size <= 40 * m.nv + 8);
-    scratch = malloc(size);
+    ck_assert(size > 0 && size <= 44 * m.nv + 14);
+    ck_assert(tbn_average_normals_scratch_size(33) <= 44 * 33 + 14); /* 2^k just past 2n */
+    scratch = malloc(size + 3);
     out = (float *)malloc(3 * m.nv * sizeof(float));
-    ASSERT_STATUS(tbn_average_normals(&mesh, out, scratch, size), TBN_OK);
+    /* Scratch may start at any byte. */
+    ASSERT_STATUS(tbn_average_normals(&mesh, out, (unsigned char *)scratch + 3, size), TBN_OK);
     for (i = 0; i < m.nv; i++) {
         const float *p = m.pos + 3 * i;
         double r = 1.0 / sqrt(3.0);

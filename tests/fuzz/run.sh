@@ -17,7 +17,7 @@ build=${top_builddir:-.}
 cc=${CLANG:-clang}
 bin="$build/tests/fuzz/bin"
 mkdir -p "$bin"
-harnesses=${*:-tangents height encode sample texel bvh mip}
+harnesses=${*:-tangents height encode sample texel bvh mip bake}
 sources=
 for f in ${TBN_LIB_SOURCES:?the list of library sources}; do
     case "$f" in *.c) sources="$sources $src/$f" ;; esac
