@@ -15,8 +15,7 @@
 #include <string.h>
 
 #include "internal.h"
-
-#define BENCH_PI 3.14159265358979323846
+#include "../tests/lat_long.h"
 
 typedef struct bake_mesh {
     float *pos, *nrm, *uv, *tan;
@@ -26,7 +25,7 @@ typedef struct bake_mesh {
 
 static void bumpy_sphere(bake_mesh *m, int seg, int ring, double bump)
 {
-    size_t nv = (size_t)(seg + 1) * (size_t)(ring + 1), ni = 0;
+    size_t nv = (size_t)(seg + 1) * (size_t)(ring + 1);
     int i, j;
     m->nv = nv;
     m->pos = (float *)bench_alloc(3 * nv * sizeof(float));
@@ -37,10 +36,8 @@ static void bumpy_sphere(bake_mesh *m, int seg, int ring, double bump)
     for (i = 0; i <= ring; i++)
         for (j = 0; j <= seg; j++) {
             size_t v = (size_t)i * (size_t)(seg + 1) + (size_t)j;
-            double th = BENCH_PI * i / ring, ph = 2 * BENCH_PI * (j % seg) / seg, u[3], r, k = 24.0;
-            u[0] = sin(th) * cos(ph);
-            u[1] = sin(th) * sin(ph);
-            u[2] = cos(th);
+            double u[3], r, k = 24.0;
+            lat_long_direction(seg, ring, i, j, u);
             r = 1.0 + bump * sin(k * u[0]) * sin(k * u[1]) * sin(k * u[2]);
             m->pos[3 * v] = (float)(r * u[0]);
             m->pos[3 * v + 1] = (float)(r * u[1]);
@@ -53,21 +50,7 @@ static void bumpy_sphere(bake_mesh *m, int seg, int ring, double bump)
             m->uv[2 * v] = (float)((double)j / seg);
             m->uv[2 * v + 1] = (float)((double)i / ring);
         }
-    for (i = 0; i < ring; i++)
-        for (j = 0; j < seg; j++) {
-            uint32_t a = (uint32_t)(i * (seg + 1) + j), b = a + 1, c = a + (uint32_t)(seg + 1), d = c + 1;
-            if (i != 0) {
-                m->idx[ni++] = a;
-                m->idx[ni++] = c;
-                m->idx[ni++] = b;
-            }
-            if (i != ring - 1) {
-                m->idx[ni++] = b;
-                m->idx[ni++] = c;
-                m->idx[ni++] = d;
-            }
-        }
-    m->ni = ni;
+    m->ni = lat_long_indices(seg, ring, m->idx);
 }
 
 static tbn_mesh mesh_of(const bake_mesh *m)

@@ -522,7 +522,6 @@ static tbn_status prepare(const tbn_surface *low, const tbn_texel *texels, const
 {
     tbni_bvh_view view;
     tbn_status status;
-    size_t texel_count;
     double diagonal = 0.0, front, rear;
     int k;
     if (!low || !texels || !high || !bvh || !options)
@@ -552,10 +551,7 @@ static tbn_status prepare(const tbn_surface *low, const tbn_texel *texels, const
         return status;
     if (!tbni_bvh_view_of(bvh, &view) || (size_t)view.header.mesh_triangles != job->high.triangle_count)
         return TBN_E_RANGE;
-    if (row_begin > row_end || row_end > job->height)
-        return TBN_E_RANGE;
-    if (!tbni_size_mul(job->width, job->height, &texel_count) ||
-        tbni_check_array(texels, texel_count, 0, sizeof(tbn_texel)) != TBN_OK)
+    if (tbni_texel_rows_check(texels, job->width, job->height, row_begin, row_end) != TBN_OK)
         return TBN_E_RANGE;
     job->texels = texels;
     status = check_texels(job, row_begin, row_end);

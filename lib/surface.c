@@ -317,12 +317,24 @@ typedef struct space_job {
     double green; /* -1 for TBN_GREEN_UP: the stored y is -y */
 } space_job;
 
+tbn_status tbni_texel_rows_check(const tbn_texel *texels, uint32_t width, uint32_t height, uint32_t row_begin,
+                                 uint32_t row_end)
+{
+    size_t texel_count;
+    if (row_begin > row_end || row_end > height)
+        return TBN_E_RANGE;
+    if (!tbni_size_mul(width, height, &texel_count) ||
+        tbni_check_array(texels, texel_count, 0, sizeof(tbn_texel)) != TBN_OK)
+        return TBN_E_RANGE;
+    return TBN_OK;
+}
+
 static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, const tbn_image *src,
                           bool src_is_object, tbn_green green, const tbn_image *dst, uint32_t row_begin,
                           uint32_t row_end, space_job *job)
 {
     tbn_status status;
-    size_t r, c, texel_count;
+    size_t r, c;
     if (!surface || !texels || !src || !dst)
         return TBN_E_NULL;
     status = tbni_surface_check(surface, 0, true, &job->surface);
@@ -343,10 +355,7 @@ static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, c
         return TBN_E_RANGE;
     if (tbni_images_overlap(src, job->src_stride, dst, job->dst_stride))
         return TBN_E_RANGE;
-    if (row_begin > row_end || row_end > src->height)
-        return TBN_E_RANGE;
-    if (!tbni_size_mul(src->width, src->height, &texel_count) ||
-        tbni_check_array(texels, texel_count, 0, sizeof(tbn_texel)) != TBN_OK)
+    if (tbni_texel_rows_check(texels, src->width, src->height, row_begin, row_end) != TBN_OK)
         return TBN_E_RANGE;
     for (r = row_begin; r < row_end; r++)
         for (c = 0; c < src->width; c++) {

@@ -49,6 +49,12 @@ void tbni_surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float
 bool tbni_surface_invertible_frame(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
                                    float frame[9]);
 
+/* The checks of a texel map that images of width x height read in rows
+ * [row_begin, row_end): the rows within height, the array's span within the
+ * address space. TBN_E_RANGE otherwise. */
+tbn_status tbni_texel_rows_check(const tbn_texel *texels, uint32_t width, uint32_t height, uint32_t row_begin,
+                                 uint32_t row_end);
+
 /* The tangent-space unit vector of object-space n at (b1, b2): the solve of
  * the map conversions (x T + y B + z N = n on the invertible frame),
  * normalised in double and not rounded; (0, 0, 1) when the solution is zero

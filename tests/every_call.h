@@ -115,6 +115,19 @@ static inline tbn_mesh every_mesh(const every_input *in)
     return mesh;
 }
 
+/* The shared sphere as a surface with these tangents. */
+static inline tbn_surface every_surface(const tbn_mesh *mesh, const float *tangents, int per_corner,
+                                        tbn_pixel_frame pixel_frame)
+{
+    tbn_surface surface;
+    memset(&surface, 0, sizeof surface);
+    surface.mesh = *mesh;
+    surface.tangents = tangents;
+    surface.tangents_per_corner = per_corner;
+    surface.pixel_frame = pixel_frame;
+    return surface;
+}
+
 /* Calls every public function once; scratch must hold scratch_size bytes. */
 static inline void every_call(const every_input *in, every_output *out, void *scratch, size_t scratch_size)
 {
@@ -176,14 +189,9 @@ static inline void every_call(const every_input *in, every_output *out, void *sc
         /* The sphere's UV layout, padded; its Sobel map (n8, here read as an
          * object-space map) into tangent space through MikkTSpace frames,
          * and back. */
-        tbn_surface surface;
+        tbn_surface surface = every_surface(&mesh, out->mikk, 1, TBN_PIXEL_MIKK);
         tbn_image tangent = { out->tangent_map, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
         tbn_image object = { out->object_map, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
-        memset(&surface, 0, sizeof surface);
-        surface.mesh = mesh;
-        surface.tangents = out->mikk;
-        surface.tangents_per_corner = 1;
-        surface.pixel_frame = TBN_PIXEL_MIKK;
         out->status[s++] = tbn_texel_map(&mesh, EC_MAP, EC_MAP, 0, EC_MAP / 3, out->texels);
         out->status[s++] = tbn_texel_map(&mesh, EC_MAP, EC_MAP, EC_MAP / 3, EC_MAP, out->texels);
         out->status[s++] = tbn_texel_dilate(&mesh, out->texels, EC_MAP, EC_MAP, 2, scratch, scratch_size);
@@ -222,15 +230,10 @@ static inline void every_call(const every_input *in, every_output *out, void *sc
     {
         /* The sphere baked onto itself through the shared BVH, with rays
          * along its smoothed cage and 2 x 2 rays a texel. */
-        tbn_surface low;
+        tbn_surface low = every_surface(&mesh, out->mikk, 1, TBN_PIXEL_MIKK);
         tbn_bake_options bake;
         tbn_image baked = { out->baked, EC_MAP, EC_MAP, 0, TBN_FORMAT_RGBA8 };
         tbn_image heights = { out->baked_heights, EC_MAP, EC_MAP, 0, TBN_FORMAT_R32F };
-        memset(&low, 0, sizeof low);
-        low.mesh = mesh;
-        low.tangents = out->mikk;
-        low.tangents_per_corner = 1;
-        low.pixel_frame = TBN_PIXEL_MIKK;
         out->status[s++] = tbn_average_normals(&mesh, out->cage, scratch, scratch_size);
         tbn_bake_options_default(&bake);
         bake.ray_normals = out->cage;

@@ -6,6 +6,7 @@
  * written out here.
  */
 #include "fixtures.h"
+#include "lat_long.h"
 
 #include <float.h>
 
@@ -153,18 +154,14 @@ static void bump_normal(const double x[3], double n[3])
  * analytic normals, else the unit sphere. UV (j / seg, i / ring). */
 static void lat_long_sphere(test_mesh *m, int seg, int ring, int bumpy)
 {
-    size_t nv = (size_t)(seg + 1) * (size_t)(ring + 1), ni = 0;
+    size_t nv = (size_t)(seg + 1) * (size_t)(ring + 1);
     int i, j;
     mesh_alloc(m, nv, (size_t)seg * (size_t)ring * 6);
     for (i = 0; i <= ring; i++)
         for (j = 0; j <= seg; j++) {
             size_t v = (size_t)i * (size_t)(seg + 1) + (size_t)j;
-            double th = PI * i / ring, ph = 2 * PI * (j % seg) / seg, u[3], r = 1.0, n[3];
-            u[0] = sin(th) * cos(ph);
-            u[1] = sin(th) * sin(ph);
-            u[2] = cos(th);
-            if (i == 0 || i == ring)
-                u[0] = u[1] = 0.0;
+            double u[3], r = 1.0, n[3];
+            lat_long_direction(seg, ring, i, j, u);
             memcpy(n, u, sizeof n);
             if (bumpy) {
                 double x[3];
@@ -179,21 +176,7 @@ static void lat_long_sphere(test_mesh *m, int seg, int ring, int bumpy)
             m->uv[2 * v] = (float)((double)j / seg);
             m->uv[2 * v + 1] = (float)((double)i / ring);
         }
-    for (i = 0; i < ring; i++)
-        for (j = 0; j < seg; j++) {
-            uint32_t a = (uint32_t)(i * (seg + 1) + j), b = a + 1, c = a + (uint32_t)(seg + 1), d = c + 1;
-            if (i != 0) {
-                m->idx[ni++] = a;
-                m->idx[ni++] = c;
-                m->idx[ni++] = b;
-            }
-            if (i != ring - 1) {
-                m->idx[ni++] = b;
-                m->idx[ni++] = c;
-                m->idx[ni++] = d;
-            }
-        }
-    m->ni = ni;
+    m->ni = lat_long_indices(seg, ring, m->idx);
 }
 
 /* ---- The shaders, written out ---- */
