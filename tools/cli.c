@@ -270,17 +270,52 @@ int cli_is_stdio(const char *path)
     return strcmp(path, "-") == 0;
 }
 
-static int has_png_extension(const char *path)
+static const struct {
+    const char *extension, *name;
+    cli_file_format format;
+} file_formats[] = { { ".png", "PNG", CLI_FILE_PNG }, { ".exr", "OpenEXR", CLI_FILE_EXR } };
+
+cli_file_format cli_output_format(const char *path)
 {
     const char *slash = strrchr(path, '/'), *base = slash ? slash + 1 : path;
     const char *dot = strrchr(base, '.');
-    return dot && dot != base && strcasecmp(dot, ".png") == 0;
+    size_t i;
+    if (cli_is_stdio(path))
+        return CLI_FILE_PNG;
+    if (!dot || dot == base)
+        return (cli_file_format)0;
+    for (i = 0; i < sizeof file_formats / sizeof file_formats[0]; i++)
+        if (strcasecmp(dot, file_formats[i].extension) == 0)
+            return file_formats[i].format;
+    return (cli_file_format)0;
 }
 
-int cli_output_check(const char *path)
+/* "PNG (.png)" or "PNG (.png) and OpenEXR (.exr)": the formats of mask. */
+static void format_names(unsigned formats, char *text, size_t size)
+{
+    size_t i, n = 0, count = 0, len = 0;
+    for (i = 0; i < sizeof file_formats / sizeof file_formats[0]; i++)
+        count += (formats & (unsigned)file_formats[i].format) != 0;
+    text[0] = '\0';
+    for (i = 0; i < sizeof file_formats / sizeof file_formats[0]; i++) {
+        if (!(formats & (unsigned)file_formats[i].format))
+            continue;
+        n++;
+        len += (size_t)snprintf(text + len, len < size ? size - len : 0, "%s%s (%s)",
+                                n == 1 ? "" : n == count ? " and " : ", ", file_formats[i].name,
+                                file_formats[i].extension);
+        if (len >= size)
+            return;
+    }
+}
+
+int cli_output_check_as(const char *path, unsigned formats)
 {
     struct stat st;
     const char *slash, *base, *dot;
+    char names[128];
+    cli_file_format format;
+    formats |= CLI_FILE_PNG;
     if (cli_is_stdio(path)) {
         if (isatty(STDOUT_FILENO))
             return cli_fail("-: standard output is a terminal; redirect it to a file or a pipe for PNG bytes");
@@ -294,18 +329,34 @@ int cli_output_check(const char *path)
     } else if (lstat(path, &st) == 0) {
         return cli_fail("%s: is a symbolic link to nothing; refusing to replace it", path);
     }
-    if (has_png_extension(path))
+    format = cli_output_format(path);
+    if (format && (formats & (unsigned)format))
         return 0;
+    format_names(formats, names, sizeof names);
     slash = strrchr(path, '/');
     base = slash ? slash + 1 : path;
     dot = strrchr(base, '.');
     if (dot && dot != base)
-        return cli_fail("%s: cannot write '%s' files; the supported output format is PNG (.png)", path, dot);
-    return cli_fail("%s: the output needs the extension .png (the supported format), or - for standard output",
-                    path);
+        return cli_fail("%s: cannot write '%s' files; the supported output %s %s", path, dot,
+                        formats == CLI_FILE_PNG ? "format is" : "formats are", names);
+    if (formats == CLI_FILE_PNG)
+        return cli_fail("%s: the output needs the extension .png (the supported format), or - for standard output",
+                        path);
+    return cli_fail("%s: the output needs the extension of a supported format, %s, or - for standard output (PNG)",
+                    path, names);
+}
+
+int cli_output_check(const char *path)
+{
+    return cli_output_check_as(path, CLI_FILE_PNG);
 }
 
 int cli_output_open(cli_output *out, const char *path)
+{
+    return cli_output_open_as(out, path, CLI_FILE_PNG);
+}
+
+int cli_output_open_as(cli_output *out, const char *path, unsigned formats)
 {
     sigset_t old;
     char *resolved = NULL;
@@ -314,7 +365,7 @@ int cli_output_open(cli_output *out, const char *path)
     int fd, r;
     memset(out, 0, sizeof *out);
     out->name = path;
-    if ((r = cli_output_check(path)) != 0)
+    if ((r = cli_output_check_as(path, formats)) != 0)
         return r;
     if (cli_is_stdio(path)) {
         out->file = stdout;

@@ -102,10 +102,22 @@ typedef struct cli_output {
  * checking every output of a command before any work. */
 int cli_output_check(const char *path);
 
+/* The file formats an output may have, chosen by its extension. */
+typedef enum cli_file_format { CLI_FILE_PNG = 1, CLI_FILE_EXR = 2 } cli_file_format;
+
+/* cli_output_check for an output that may also be one of the formats in
+ * the mask formats (CLI_FILE_PNG | CLI_FILE_EXR ...); PNG is always one,
+ * and "-" is PNG. */
+int cli_output_check_as(const char *path, unsigned formats);
+/* The format of path by its extension (CLI_FILE_PNG for "-"), or 0. */
+cli_file_format cli_output_format(const char *path);
+
 /* cli_output_check, then creates the temporary file (removed again if the
  * process is stopped by SIGINT, SIGTERM or SIGHUP before the commit).
  * Returns 0 or CLI_EXIT_FAILURE after a message. */
 int cli_output_open(cli_output *out, const char *path);
+/* cli_output_open for cli_output_check_as's formats. */
+int cli_output_open_as(cli_output *out, const char *path, unsigned formats);
 /* Flushes, syncs and renames the temporary file over the target. Returns 0,
  * or CLI_EXIT_FAILURE after a message (the temporary file is then removed). */
 int cli_output_commit(cli_output *out);

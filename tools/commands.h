@@ -6,6 +6,7 @@
 int cli_cmd_normalmap(int argc, char **argv);
 int cli_cmd_convert(int argc, char **argv);
 int cli_cmd_space(int argc, char **argv);
+int cli_cmd_bake(int argc, char **argv);
 int cli_cmd_demo(int argc, char **argv);
 int cli_cmd_mips(int argc, char **argv);
 int cli_cmd_blend(int argc, char **argv);

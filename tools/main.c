@@ -11,12 +11,19 @@
 #include "commands.h"
 
 #if !defined(TBN_TOOL_SPACE)
-/* Without Assimp there is no mesh reader: the command says so. */
+/* Without Assimp there is no mesh reader: the commands say so. */
 int cli_cmd_space(int argc, char **argv)
 {
     (void)argc;
     (void)argv;
     return cli_fail("space: this tbn was built without Assimp, so it cannot read meshes");
+}
+
+int cli_cmd_bake(int argc, char **argv)
+{
+    (void)argc;
+    (void)argv;
+    return cli_fail("bake: this tbn was built without Assimp, so it cannot read meshes");
 }
 #endif
 
@@ -30,6 +37,7 @@ static const struct {
     { "mips", cli_cmd_mips, "the mip chain of a normal map, vectors averaged, lengths optional" },
     { "blend", cli_cmd_blend, "a detail normal map over a base map (rnm, udn, whiteout, linear)" },
     { "space", cli_cmd_space, "a normal map between object and tangent space through a mesh" },
+    { "bake", cli_cmd_bake, "normal and displacement maps of a simple mesh from a detailed one" },
     { "demo", cli_cmd_demo, "the demo pictures: a height field, its normal map, four spheres" },
 };
 

@@ -199,6 +199,14 @@ int cli_png_write(FILE *file, const char *name, const cli_png_layout *layout, cl
                   void *context, void (*progress_rows)(void *context, uint32_t rows), char *error,
                   size_t error_size)
 {
+    return cli_png_write_text(file, name, layout, NULL, 0, source, context, progress_rows, error, error_size);
+}
+
+int cli_png_write_text(FILE *file, const char *name, const cli_png_layout *layout, const cli_png_text *texts,
+                       size_t text_count, cli_png_source source, void *context,
+                       void (*progress_rows)(void *context, uint32_t rows), char *error, size_t error_size)
+{
+    png_textp volatile chunks = NULL;
     static const int color_types[5] = { 0, PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
                                         PNG_COLOR_TYPE_RGB_ALPHA };
     png_error_context ctx = { error, error_size };
@@ -213,18 +221,27 @@ int cli_png_write(FILE *file, const char *name, const cli_png_layout *layout, cl
         return -1;
     }
     buffer = (unsigned char *)malloc(cli_png_row_bytes(layout));
+    if (text_count > 0)
+        chunks = (png_textp)calloc(text_count, sizeof(png_text));
+    if (text_count > 0 && !chunks) {
+        snprintf(error, error_size, "%s: out of memory", name);
+        free(buffer);
+        return -1;
+    }
     png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &ctx, on_png_error, on_png_warning);
     info = png ? png_create_info_struct(png) : NULL;
     if (!buffer || !png || !info) {
         snprintf(error, error_size, "%s: out of memory", name);
         png_destroy_write_struct(&png, &info);
         free(buffer);
+        free(chunks);
         return -1;
     }
     if (setjmp(png_jmpbuf(png))) {
         name_error(error, error_size, name, "could not write the PNG");
         png_destroy_write_struct(&png, &info);
         free(buffer);
+        free(chunks);
         return -1;
     }
     png_init_io(png, file);
@@ -235,6 +252,17 @@ int cli_png_write(FILE *file, const char *name, const cli_png_layout *layout, cl
      * twice as fast. */
     png_set_compression_level(png, 6);
     png_set_filter(png, 0, PNG_FILTER_SUB);
+    if (text_count > 0) {
+        size_t i;
+        for (i = 0; i < text_count; i++) {
+            chunks[i].compression = PNG_TEXT_COMPRESSION_NONE;
+            /* libpng copies the strings and never writes through them. */
+            chunks[i].key = (png_charp)(uintptr_t)texts[i].keyword;
+            chunks[i].text = (png_charp)(uintptr_t)texts[i].text;
+            chunks[i].text_length = strlen(texts[i].text);
+        }
+        png_set_text(png, info, chunks, (int)text_count);
+    }
     png_write_info(png, info);
     if (layout->bit_depth == 16)
         png_set_swap(png);
@@ -246,6 +274,7 @@ int cli_png_write(FILE *file, const char *name, const cli_png_layout *layout, cl
     png_write_end(png, NULL);
     png_destroy_write_struct(&png, &info);
     free(buffer);
+    free(chunks);
     if (ferror(file)) {
         snprintf(error, error_size, "%s: write error", name);
         return -1;

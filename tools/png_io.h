@@ -58,6 +58,16 @@ int cli_png_write(FILE *file, const char *name, const cli_png_layout *layout, cl
                   void *context, void (*progress_rows)(void *context, uint32_t rows), char *error,
                   size_t error_size);
 
+/* A tEXt chunk: keyword (1 to 79 Latin-1 characters) and text. */
+typedef struct cli_png_text {
+    const char *keyword, *text;
+} cli_png_text;
+
+/* cli_png_write with text_count tEXt chunks before the pixels. */
+int cli_png_write_text(FILE *file, const char *name, const cli_png_layout *layout, const cli_png_text *texts,
+                       size_t text_count, cli_png_source source, void *context,
+                       void (*progress_rows)(void *context, uint32_t rows), char *error, size_t error_size);
+
 /* Writes a whole image to file; progress_rows as for cli_png_write (it gets
  * progress_context). */
 int cli_png_write_pixels(FILE *file, const char *name, const cli_pixels *pixels,

@@ -1,0 +1,2 @@
+#include "tool_run.h"
+int main(void){return 0;}
