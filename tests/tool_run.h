@@ -76,13 +76,13 @@ static void assert_one_line_error(const char *must_contain)
     ck_assert_msg(strstr(err, must_contain) != NULL, "'%s' does not mention '%s'", err, must_contain);
 }
 
-static int file_exists(const char *path)
+static inline int file_exists(const char *path)
 {
     struct stat st;
     return stat(path, &st) == 0;
 }
 
-static void write_png_or_die(const char *name, unsigned char *data, uint32_t w, uint32_t h, unsigned channels,
+static inline void write_png_or_die(const char *name, unsigned char *data, uint32_t w, uint32_t h, unsigned channels,
                              unsigned depth)
 {
     cli_pixels p;
