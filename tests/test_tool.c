@@ -269,7 +269,8 @@ END_TEST
 START_TEST(demo_writes_images_of_the_right_size)
 {
     static const struct { const char *name; uint32_t w, h; unsigned channels; } expected[] = {
-        { "height.png", 512, 512, 1 }, { "normal.png", 512, 512, 3 }, { "spheres.png", 1280, 350, 3 } };
+        { "height.png", 512, 512, 1 }, { "normal.png", 512, 512, 3 }, { "spheres.png", 1280, 350, 3 },
+        { "bake.png", 1280, 350, 3 } };
     size_t i;
     make_work_dir();
     ck_assert_int_eq(run_tool("demo"), 0);
@@ -280,6 +281,24 @@ START_TEST(demo_writes_images_of_the_right_size)
         ck_assert_uint_eq(p.layout.height, expected[i].h);
         ck_assert_uint_eq(p.layout.channels, expected[i].channels);
         cli_pixels_free(&p);
+    }
+    /* The baked map shades the simple sphere within a degree of the
+     * detailed one on average, and the picture does not depend on -j. */
+    {
+        char out[1024];
+        const char *at;
+        double mean = 99;
+        cli_pixels a, b;
+        read_text("out", out, sizeof out);
+        at = strstr(out, "mean error ");
+        ck_assert_msg(at && sscanf(at, "mean error %lf", &mean) == 1, "%s", out);
+        ck_assert_msg(mean > 0 && mean < 1, "mean error %g", mean);
+        ck_assert_int_eq(run_tool("demo -q -j 1 -o one"), 0);
+        read_png_or_die("bake.png", &a);
+        read_png_or_die("one/bake.png", &b);
+        ck_assert_int_eq(memcmp(a.data, b.data, (size_t)1280 * 350 * 3), 0);
+        cli_pixels_free(&a);
+        cli_pixels_free(&b);
     }
     remove_work_dir();
 }
@@ -336,7 +355,7 @@ static int temp_files_in_work_dir(void)
 
 START_TEST(every_command_has_help)
 {
-    static const char *const commands[] = { "normalmap", "convert", "mips", "blend", "space", "demo" };
+    static const char *const commands[] = { "normalmap", "convert", "mips", "blend", "space", "bake", "demo" };
     static const char *const spellings[] = { "--help", "-h" };
     size_t c, k;
     make_work_dir();

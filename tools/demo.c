@@ -22,11 +22,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include <tbn.h>
 
 #include "font.h"
 #include "png_io.h"
+#include "threads.h"
 
 #define MAP_SIZE 512u
 #define PANEL 320
@@ -580,15 +582,482 @@ done:
     return status;
 }
 
+/* ---- The bake: a detailed sphere baked into a simple one's normal map ----
+ * The detailed mesh is a unit sphere pushed in and out by three octaves of
+ * 3D value noise (over a million triangles, no UVs, one vertex per point so
+ * that its area-weighted normals need no seam care); the simple one a UV
+ * sphere of under a thousand triangles. tbn_bake_rows casts a ray per texel
+ * of the simple mesh's map into the detailed mesh's BVH; the figure shows
+ * both meshes, the simple one shaded through the map with MikkTSpace's pixel
+ * frame, and the angle between that shading normal and the detailed mesh's
+ * normal where a ray from the centre through the pixel meets it. */
+
+/* A sphere of S segments and R rings (the poles among them) has 2 S (R - 2)
+ * triangles: 1,046,528 and 960. */
+#define BAKE_SEGMENTS_HIGH 1024u
+#define BAKE_RINGS_HIGH 513u
+#define BAKE_SEGMENTS_LOW 32u
+#define BAKE_RINGS_LOW 17u
+#define BAKE_MAP_W 1024u
+#define BAKE_MAP_H 512u
+#define BAKE_AMPLITUDE 0.05
+
+typedef struct bake_mesh {
+    float *positions, *normals, *texcoords;
+    uint32_t *indices;
+    size_t vertex_count, index_count;
+} bake_mesh;
+
+static void bake_mesh_free(bake_mesh *m)
+{
+    free(m->positions);
+    free(m->normals);
+    free(m->texcoords);
+    free(m->indices);
+}
+
+static tbn_mesh bake_mesh_view(const bake_mesh *m)
+{
+    tbn_mesh mesh;
+    memset(&mesh, 0, sizeof mesh);
+    mesh.positions = m->positions;
+    mesh.normals = m->normals;
+    mesh.texcoords = m->texcoords;
+    mesh.vertex_count = m->vertex_count;
+    mesh.indices = m->indices;
+    mesh.index_count = m->index_count;
+    return mesh;
+}
+
+/* A lattice value from a full avalanche of the three coordinates, so that
+ * no pattern of the integers shows through the noise. */
+static double lattice3(int x, int y, int z)
+{
+    uint32_t h = (uint32_t)x * 0x8da6b343u ^ (uint32_t)y * 0xd8163841u ^ (uint32_t)z * 0xcb1ab31fu;
+    h ^= h >> 16;
+    h *= 0x7feb352du;
+    h ^= h >> 15;
+    h *= 0x846ca68bu;
+    h ^= h >> 16;
+    return (double)(h & 0xFFFFu) / 65535.0;
+}
+
+static double value_noise3(double x, double y, double z)
+{
+    int ix = (int)floor(x), iy = (int)floor(y), iz = (int)floor(z), k;
+    double f[3] = { x - ix, y - iy, z - iz }, s[3], sum = 0;
+    for (k = 0; k < 3; k++)
+        s[k] = f[k] * f[k] * (3 - 2 * f[k]);
+    for (k = 0; k < 8; k++) {
+        double w = (k & 1 ? s[0] : 1 - s[0]) * (k & 2 ? s[1] : 1 - s[1]) * (k & 4 ? s[2] : 1 - s[2]);
+        sum += w * lattice3(ix + (k & 1), iy + (k >> 1 & 1), iz + (k >> 2 & 1));
+    }
+    return sum;
+}
+
+/* The detailed radius along a unit direction: four octaves of noise, each
+ * turned by one more step of a fixed rotation, so that the lattice's axes
+ * do not line up into visible creases. */
+static double bumpy_radius(const double d[3])
+{
+    /* A rotation by 1.1 radians about (1, 2, 3) / sqrt(14). */
+    static const double turn[3][3] = { { 0.4926, -0.6365, 0.5935 },
+                                       { 0.7926, 0.6097, -0.0040 },
+                                       { -0.3593, 0.4724, 0.8049 } };
+    static const double frequency[4] = { 2.5, 5.5, 11.5, 23.0 }, weight[4] = { 1.0, 0.55, 0.28, 0.14 };
+    double p[3] = { d[0], d[1], d[2] }, sum = 0;
+    int octave, k;
+    for (octave = 0; octave < 4; octave++) {
+        double q[3];
+        for (k = 0; k < 3; k++)
+            q[k] = turn[k][0] * p[0] + turn[k][1] * p[1] + turn[k][2] * p[2];
+        memcpy(p, q, sizeof p);
+        sum += weight[octave] * (value_noise3(frequency[octave] * p[0] + 17.0 * octave,
+                                              frequency[octave] * p[1] + 5.0, frequency[octave] * p[2] + 9.0) -
+                                 0.5);
+    }
+    return 1 + BAKE_AMPLITUDE * 2 * sum;
+}
+
+/* The sphere's direction at ring j of rings (0 and rings - 1 the poles) and
+ * around-angle u in [0, 1], as sphere_point: u = 1/2 faces +z. */
+static void ring_direction(unsigned j, unsigned rings, double u, double d[3])
+{
+    double phi = 2 * PI * (u - 0.5), theta = PI * j / (rings - 1);
+    d[0] = sin(theta) * sin(phi);
+    d[1] = cos(theta);
+    d[2] = sin(theta) * cos(phi);
+}
+
+/* The detailed mesh: rings 1 .. rings - 2 of segments vertices each, and a
+ * vertex at each pole; 2 segments (rings - 2) triangles. Normals are the
+ * normalised sums of the triangles' area vectors. */
+static int bake_build_high(bake_mesh *m, unsigned segments, unsigned rings)
+{
+    const unsigned inner = rings - 2;
+    size_t k = 0, v, t;
+    unsigned i, j;
+    memset(m, 0, sizeof *m);
+    m->vertex_count = (size_t)segments * inner + 2;
+    m->index_count = (size_t)6 * segments * (inner - 1) + 6 * segments;
+    m->positions = (float *)malloc(m->vertex_count * 3 * sizeof(float));
+    m->normals = (float *)calloc(m->vertex_count * 3, sizeof(float));
+    m->indices = (uint32_t *)malloc(m->index_count * sizeof(uint32_t));
+    if (!m->positions || !m->normals || !m->indices)
+        return -1;
+    for (v = 0; v < m->vertex_count; v++) {
+        double d[3], r;
+        if (v + 2 >= m->vertex_count)
+            ring_direction(v + 2 == m->vertex_count ? 0 : rings - 1, rings, 0, d);
+        else
+            ring_direction((unsigned)(v / segments) + 1, rings, (double)(v % segments) / segments, d);
+        r = bumpy_radius(d);
+        for (i = 0; i < 3; i++)
+            m->positions[3 * v + i] = (float)(r * d[i]);
+    }
+    for (j = 0; j + 1 < inner; j++)
+        for (i = 0; i < segments; i++) {
+            uint32_t a = j * segments + i, b = j * segments + (i + 1) % segments, c = a + segments, e = b + segments;
+            m->indices[k++] = a; m->indices[k++] = c; m->indices[k++] = b;
+            m->indices[k++] = b; m->indices[k++] = c; m->indices[k++] = e;
+        }
+    for (i = 0; i < segments; i++) {
+        uint32_t north = (uint32_t)m->vertex_count - 2, south = north + 1;
+        uint32_t last = (inner - 1) * segments;
+        m->indices[k++] = north; m->indices[k++] = i; m->indices[k++] = (i + 1) % segments;
+        m->indices[k++] = last + i; m->indices[k++] = south; m->indices[k++] = last + (i + 1) % segments;
+    }
+    for (t = 0; t < m->index_count; t += 3) {
+        const float *p0 = m->positions + 3 * m->indices[t], *p1 = m->positions + 3 * m->indices[t + 1];
+        const float *p2 = m->positions + 3 * m->indices[t + 2];
+        float e1[3] = { p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2] };
+        float e2[3] = { p2[0] - p0[0], p2[1] - p0[1], p2[2] - p0[2] };
+        float n[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0] };
+        for (i = 0; i < 3; i++)
+            for (j = 0; j < 3; j++)
+                m->normals[3 * m->indices[t + i] + j] += n[j];
+    }
+    for (v = 0; v < m->vertex_count; v++)
+        normalize3(m->normals + 3 * v);
+    return 0;
+}
+
+/* The simple mesh: a UV sphere with the seam column duplicated (u = 0 and
+ * 1) and each pole split into one vertex a segment, at the segment's middle
+ * u, so that no triangle is degenerate; normals are the radial ones. */
+static int bake_build_low(bake_mesh *m, unsigned segments, unsigned rings)
+{
+    const unsigned inner = rings - 2, row = segments + 1;
+    const size_t ring_vertices = (size_t)row * inner;
+    size_t k = 0, v;
+    unsigned i, j;
+    memset(m, 0, sizeof *m);
+    m->vertex_count = ring_vertices + 2 * (size_t)segments;
+    m->index_count = (size_t)6 * segments * (inner - 1) + 6 * segments;
+    m->positions = (float *)malloc(m->vertex_count * 3 * sizeof(float));
+    m->normals = (float *)malloc(m->vertex_count * 3 * sizeof(float));
+    m->texcoords = (float *)malloc(m->vertex_count * 2 * sizeof(float));
+    m->indices = (uint32_t *)malloc(m->index_count * sizeof(uint32_t));
+    if (!m->positions || !m->normals || !m->texcoords || !m->indices)
+        return -1;
+    for (v = 0; v < m->vertex_count; v++) {
+        double d[3], u;
+        unsigned ring;
+        if (v < ring_vertices) {
+            ring = (unsigned)(v / row) + 1;
+            u = (double)(v % row) / segments;
+        } else {
+            size_t p = v - ring_vertices;
+            ring = p < segments ? 0 : rings - 1;
+            u = ((double)(p % segments) + 0.5) / segments;
+        }
+        ring_direction(ring, rings, u, d);
+        for (i = 0; i < 3; i++)
+            m->positions[3 * v + i] = m->normals[3 * v + i] = (float)d[i];
+        m->texcoords[2 * v] = (float)u;
+        m->texcoords[2 * v + 1] = (float)ring / (float)(rings - 1);
+    }
+    for (j = 0; j + 1 < inner; j++)
+        for (i = 0; i < segments; i++) {
+            uint32_t a = j * row + i, b = a + 1, c = a + row, e = c + 1;
+            m->indices[k++] = a; m->indices[k++] = c; m->indices[k++] = b;
+            m->indices[k++] = b; m->indices[k++] = c; m->indices[k++] = e;
+        }
+    for (i = 0; i < segments; i++) {
+        uint32_t north = (uint32_t)ring_vertices + i, south = north + segments, last = (inner - 1) * row;
+        m->indices[k++] = north; m->indices[k++] = i; m->indices[k++] = i + 1;
+        m->indices[k++] = last + i; m->indices[k++] = south; m->indices[k++] = last + i + 1;
+    }
+    return 0;
+}
+
+typedef struct bake_demo {
+    tbn_surface low;
+    tbn_mesh high;
+    const tbn_texel *texels;
+    const void *high_bvh;
+    tbn_bake_options options;
+    tbn_image map;
+    tbn_status status;
+} bake_demo;
+
+static int bake_demo_rows(void *context, uint32_t row_begin, uint32_t row_end)
+{
+    bake_demo *b = (bake_demo *)context;
+    tbn_status s = tbn_bake_rows(&b->low, b->texels, &b->high, b->high_bvh, &b->options, &b->map, NULL, NULL,
+                                 row_begin, row_end, NULL);
+    if (s != TBN_OK) {
+        b->status = s;
+        return 1;
+    }
+    return 0;
+}
+
+/* The orthographic view ray through panel pixel (x, y), toward -z. */
+static int view_ray(const void *bvh, int x, int y, tbn_hit *hit)
+{
+    const float origin[3] = { (float)panel_to_world(x + 0.5), (float)-panel_to_world(y + 0.5), 4.0f };
+    const float down[3] = { 0, 0, -1 };
+    return tbn_bvh_raycast(bvh, origin, down, 0.0f, INFINITY, hit);
+}
+
+/* The barycentric blend of a per-vertex attribute of n floats. */
+static void blend_vertices(const float *attr, unsigned n, const uint32_t *tri, const tbn_hit *hit, float *out)
+{
+    float w0 = 1 - hit->b1 - hit->b2;
+    unsigned c;
+    for (c = 0; c < n; c++)
+        out[c] = w0 * attr[n * tri[0] + c] + hit->b1 * attr[n * tri[1] + c] + hit->b2 * attr[n * tri[2] + c];
+}
+
+static void cross3(const float a[3], const float b[3], float out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* An angle as a heat colour: black at 0, red, yellow, white from
+ * BAKE_ERROR_WHITE degrees on. */
+#define BAKE_ERROR_WHITE 2
+static void heat(double degrees, unsigned char out[3])
+{
+    double t = fmin(fmax(degrees / BAKE_ERROR_WHITE, 0), 1) * 3;
+    out[0] = (unsigned char)(255 * fmin(t, 1) + 0.5);
+    out[1] = (unsigned char)(255 * fmin(fmax(t - 1, 0), 1) + 0.5);
+    out[2] = (unsigned char)(255 * fmin(fmax(t - 2, 0), 1) + 0.5);
+}
+
+static double seconds_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int demo_bake(const char *dir, unsigned jobs)
+{
+    static const char *const labels[PANELS] = { "", "", "SIMPLE + BAKED MAP", "" };
+    static const unsigned char ink[3] = { 235, 235, 235 };
+    const size_t texels = (size_t)BAKE_MAP_W * BAKE_MAP_H;
+    double start = seconds_now(), bake_seconds = 0, error_sum = 0, error_max = 0;
+    size_t error_count = 0, high_size, low_size, mikk_size, i;
+    bake_mesh high, low;
+    bake_demo b;
+    void *high_bvh = NULL, *low_bvh = NULL, *scratch = NULL;
+    float *corner_tangents = NULL, *planes = NULL, *decoded = NULL;
+    unsigned char *map_rgb = NULL;
+    tbn_texel *texel_map = NULL;
+    tbn_image channels[3];
+    canvas cv;
+    cli_pixels out;
+    char text[64];
+    int status = 1, x, y, c, p;
+
+    memset(&b, 0, sizeof b);
+    memset(&high, 0, sizeof high);
+    memset(&low, 0, sizeof low);
+    cv.width = PANEL * PANELS;
+    cv.height = PANEL + LABEL_BAND;
+    cv.rgb = (unsigned char *)malloc((size_t)cv.width * cv.height * 3);
+    if (bake_build_high(&high, BAKE_SEGMENTS_HIGH, BAKE_RINGS_HIGH) != 0 ||
+        bake_build_low(&low, BAKE_SEGMENTS_LOW, BAKE_RINGS_LOW) != 0 || !cv.rgb)
+        goto out_of_memory;
+    b.high = bake_mesh_view(&high);
+    b.low.mesh = bake_mesh_view(&low);
+    high_size = tbn_bvh_size(&b.high);
+    low_size = tbn_bvh_size(&b.low.mesh);
+    mikk_size = tbn_mikk_scratch_size(&b.low.mesh);
+    high_bvh = malloc(high_size);
+    low_bvh = malloc(low_size);
+    scratch = malloc(mikk_size);
+    corner_tangents = (float *)malloc(low.index_count * 4 * sizeof(float));
+    texel_map = (tbn_texel *)malloc(texels * sizeof(tbn_texel));
+    map_rgb = (unsigned char *)malloc(texels * 3);
+    decoded = (float *)malloc(texels * 3 * sizeof(float));
+    planes = (float *)malloc(texels * 3 * sizeof(float));
+    if (!high_bvh || !low_bvh || !scratch || !corner_tangents || !texel_map || !map_rgb || !decoded || !planes)
+        goto out_of_memory;
+
+    /* The bake, as tbn bake does it: MikkTSpace tangents, the texel map, the
+     * detailed mesh's BVH, rows over threads. The UV sphere covers the
+     * whole map, so it needs no padding. */
+    bake_seconds = seconds_now();
+    if (tbn_mikk_tangents(&b.low.mesh, corner_tangents, scratch, mikk_size) != TBN_OK ||
+        tbn_texel_map(&b.low.mesh, BAKE_MAP_W, BAKE_MAP_H, 0, BAKE_MAP_H, texel_map) != TBN_OK ||
+        tbn_bvh_build(&b.high, high_bvh, high_size) != TBN_OK || tbn_bvh_build(&b.low.mesh, low_bvh, low_size) != TBN_OK) {
+        fprintf(stderr, "tbn: demo: the bake's set-up failed\n");
+        goto done;
+    }
+    b.low.tangents = corner_tangents;
+    b.low.tangents_per_corner = 1;
+    b.low.pixel_frame = TBN_PIXEL_MIKK;
+    b.texels = texel_map;
+    b.high_bvh = high_bvh;
+    tbn_bake_options_default(&b.options);
+    b.options.max_front = b.options.max_rear = (float)(3 * BAKE_AMPLITUDE);
+    b.map.pixels = map_rgb;
+    b.map.width = BAKE_MAP_W;
+    b.map.height = BAKE_MAP_H;
+    b.map.format = TBN_FORMAT_RGB8;
+    b.status = TBN_OK;
+    if (cli_run_rows(BAKE_MAP_H, jobs, bake_demo_rows, &b, NULL) != 0 || b.status != TBN_OK) {
+        fprintf(stderr, "tbn: demo: the bake failed: %s\n", tbn_status_string(b.status));
+        goto done;
+    }
+    bake_seconds = seconds_now() - bake_seconds;
+
+    /* The map as three float planes for bilinear sampling. */
+    if (tbn_decode_normals(TBN_ENC_UNORM8, map_rgb, texels, decoded, 0) != TBN_OK)
+        goto done;
+    for (c = 0; c < 3; c++) {
+        for (i = 0; i < texels; i++)
+            planes[(size_t)c * texels + i] = decoded[3 * i + (size_t)c];
+        channels[c].pixels = planes + (size_t)c * texels;
+        channels[c].width = BAKE_MAP_W;
+        channels[c].height = BAKE_MAP_H;
+        channels[c].row_stride = 0;
+        channels[c].format = TBN_FORMAT_R32F;
+    }
+
+    for (i = 0; i < (size_t)cv.width * cv.height; i++) {
+        size_t r = i / cv.width;
+        unsigned char v = (unsigned char)(38 - 16 * r / cv.height);
+        cv.rgb[3 * i] = cv.rgb[3 * i + 1] = cv.rgb[3 * i + 2] = v;
+    }
+    for (y = 0; y < PANEL; y++)
+        for (x = 0; x < PANEL; x++) {
+            tbn_hit hit, deep;
+            float pos[3], n[3], uv[2], t[4], ts[3], bt[3], shaded[3], hn[3], w;
+            unsigned char color[3];
+            const uint32_t *tri;
+            double angle;
+            if (view_ray(high_bvh, x, y, &hit)) {
+                tri = high.indices + 3 * (size_t)hit.triangle;
+                blend_vertices(high.positions, 3, tri, &hit, pos);
+                blend_vertices(high.normals, 3, tri, &hit, n);
+                normalize3(n);
+                shade(pos, n, color);
+                put_pixel(&cv, 0, x, y, color);
+            }
+            if (!view_ray(low_bvh, x, y, &hit))
+                continue;
+            tri = low.indices + 3 * (size_t)hit.triangle;
+            blend_vertices(low.positions, 3, tri, &hit, pos);
+            blend_vertices(low.normals, 3, tri, &hit, n);
+            blend_vertices(low.texcoords, 2, tri, &hit, uv);
+            memcpy(shaded, n, sizeof shaded);
+            normalize3(shaded);
+            shade(pos, shaded, color);
+            put_pixel(&cv, 1, x, y, color);
+            /* MikkTSpace's pixel shader: N, T and w interpolated as they
+             * are, B = w (N x T), n = normalize(x T + y B + z N); the map is
+             * green up, so its stored y is -y. */
+            for (c = 0; c < 4; c++)
+                t[c] = (1 - hit.b1 - hit.b2) * corner_tangents[4 * (3 * (size_t)hit.triangle) + (size_t)c] +
+                       hit.b1 * corner_tangents[4 * (3 * (size_t)hit.triangle + 1) + (size_t)c] +
+                       hit.b2 * corner_tangents[4 * (3 * (size_t)hit.triangle + 2) + (size_t)c];
+            w = t[3];
+            cross3(n, t, bt);
+            for (c = 0; c < 3; c++)
+                ts[c] = tbn_sample_bilinear(&channels[c], uv[0], uv[1], TBN_WRAP_REPEAT, TBN_WRAP_CLAMP);
+            ts[1] = -ts[1];
+            for (c = 0; c < 3; c++)
+                shaded[c] = ts[0] * t[c] + ts[1] * w * bt[c] + ts[2] * n[c];
+            normalize3(shaded);
+            shade(pos, shaded, color);
+            put_pixel(&cv, 2, x, y, color);
+            /* The detailed mesh's normal where the ray from the centre
+             * through this point meets it. */
+            if (!tbn_bvh_raycast(high_bvh, (const float[3]){ 0, 0, 0 }, pos, 0.0f, INFINITY, &deep))
+                continue;
+            blend_vertices(high.normals, 3, high.indices + 3 * (size_t)deep.triangle, &deep, hn);
+            normalize3(hn);
+            angle = acos(fmax(-1.0, fmin(1.0, (double)dot3(hn, shaded)))) * 180 / PI;
+            error_sum += angle;
+            error_max = fmax(error_max, angle);
+            error_count++;
+            heat(angle, color);
+            put_pixel(&cv, 3, x, y, color);
+        }
+    for (p = 0; p < PANELS; p++) {
+        int tw;
+        if (p == 0)
+            snprintf(text, sizeof text, "DETAILED %zu TRIS", high.index_count / 3);
+        else if (p == 1)
+            snprintf(text, sizeof text, "SIMPLE %zu TRIS", low.index_count / 3);
+        else if (p == 3)
+            snprintf(text, sizeof text, "ERROR 0-%d DEG MEAN %.2f", BAKE_ERROR_WHITE,
+                     error_count ? error_sum / (double)error_count : 0.0);
+        else
+            snprintf(text, sizeof text, "%s", labels[p]);
+        tw = cli_font_text_width(text, 2);
+        cli_font_draw(cv.rgb, cv.width, cv.height, p * PANEL + (PANEL - tw) / 2, 8, 2, text, ink);
+    }
+    out.layout.width = cv.width;
+    out.layout.height = cv.height;
+    out.layout.channels = 3;
+    out.layout.bit_depth = 8;
+    out.data = cv.rgb;
+    if (write_png(dir, "bake.png", &out) != 0)
+        goto done;
+    if (!cli_is_quiet())
+        printf("bake: %zu triangles into %zu, a %ux%u map in %.2f s (%u threads); mean error %.2f degrees, "
+               "max %.1f, over %zu pixels; %.2f s in all\n",
+               high.index_count / 3, low.index_count / 3, BAKE_MAP_W, BAKE_MAP_H, bake_seconds, jobs,
+               error_count ? error_sum / (double)error_count : 0.0, error_max, error_count, seconds_now() - start);
+    status = 0;
+    goto done;
+
+out_of_memory:
+    fprintf(stderr, "tbn: demo: out of memory\n");
+done:
+    bake_mesh_free(&high);
+    bake_mesh_free(&low);
+    free(high_bvh);
+    free(low_bvh);
+    free(scratch);
+    free(corner_tangents);
+    free(texel_map);
+    free(map_rgb);
+    free(decoded);
+    free(planes);
+    free(cv.rgb);
+    return status;
+}
+
 static const char usage[] =
-    "usage: tbn demo [-o DIR] [-q]\n"
-    "Writes height.png (a procedural height field), normal.png (its normal map) and spheres.png\n"
-    "(four spheres: plain, bump-mapped, normal-mapped, displaced) into DIR.\n"
+    "usage: tbn demo [-o DIR] [-j N] [-q]\n"
+    "Writes height.png (a procedural height field), normal.png (its normal map), spheres.png\n"
+    "(four spheres: plain, bump-mapped, normal-mapped, displaced) and bake.png (a detailed sphere\n"
+    "baked into a simple one's normal map, and the error) into DIR.\n"
     "  -o, --output-dir DIR  the folder, made if missing (default: the current folder)\n"
+    "  -j, --jobs N     threads for the bake (default: the online cores)\n"
     "  -q, --quiet      do not list the files written\n"
     "  -h, --help       this text\n";
 
-static const cli_option options[] = { CLI_OPTION_HELP, CLI_OPTION_QUIET, CLI_OPTION_OUTPUT_DIR, CLI_OPTIONS_END };
+static const cli_option options[] = { CLI_OPTION_HELP, CLI_OPTION_QUIET, CLI_OPTION_OUTPUT_DIR,
+                                      { "jobs", 'j', 1, CLI_OPT_JOBS }, CLI_OPTIONS_END };
 
 static int on_option(void *context, int id, const char *value)
 {
@@ -611,5 +1080,5 @@ int cli_cmd_demo(int argc, char **argv)
     dir = common.output_dir ? common.output_dir : ".";
     if (mkdir(dir, 0777) != 0 && (stat(dir, &st) != 0 || !S_ISDIR(st.st_mode)))
         return cli_fail("demo: %s is not a folder and cannot be made one", dir);
-    return demo_run(dir) == 0 ? CLI_EXIT_OK : CLI_EXIT_FAILURE;
+    return demo_run(dir) == 0 && demo_bake(dir, common.jobs) == 0 ? CLI_EXIT_OK : CLI_EXIT_FAILURE;
 }

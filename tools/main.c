@@ -38,7 +38,7 @@ static const struct {
     { "blend", cli_cmd_blend, "a detail normal map over a base map (rnm, udn, whiteout, linear)" },
     { "space", cli_cmd_space, "a normal map between object and tangent space through a mesh" },
     { "bake", cli_cmd_bake, "normal and displacement maps of a simple mesh from a detailed one" },
-    { "demo", cli_cmd_demo, "the demo pictures: a height field, its normal map, four spheres" },
+    { "demo", cli_cmd_demo, "the demo pictures: a height field, its normal map, four spheres, a bake" },
 };
 
 static void print_usage(FILE *to)
