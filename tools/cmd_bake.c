@@ -618,7 +618,7 @@ static int bake_run(const bake_settings *st)
     if (r == 0 && st->displacement_path) {
         displacement_rows d;
         const float *values = (const float *)job.displacement.pixels;
-        double lo = INFINITY, hi = -INFINITY;
+        double lo = HUGE_VAL, hi = -HUGE_VAL;
         for (i = 0; i < texel_count; i++)
             if (job.texels[i].triangle != TBN_NO_TRIANGLE) {
                 lo = fmin(lo, (double)values[i]);

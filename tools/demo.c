@@ -861,7 +861,7 @@ static int demo_bake(const char *dir, unsigned jobs)
     static const unsigned char ink[3] = { 235, 235, 235 };
     const size_t texels = (size_t)BAKE_MAP_W * BAKE_MAP_H;
     double start = seconds_now(), bake_seconds = 0, error_sum = 0, error_max = 0;
-    size_t error_count = 0, high_size, low_size, mikk_size, i;
+    size_t error_count = 0, high_size, low_size, mikk_size, dilate_size, i;
     bake_mesh high, low;
     bake_demo b;
     void *high_bvh = NULL, *low_bvh = NULL, *scratch = NULL;
@@ -888,9 +888,10 @@ static int demo_bake(const char *dir, unsigned jobs)
     high_size = tbn_bvh_size(&b.high);
     low_size = tbn_bvh_size(&b.low.mesh);
     mikk_size = tbn_mikk_scratch_size(&b.low.mesh);
+    dilate_size = tbn_texel_dilate_scratch_size(BAKE_MAP_W, BAKE_MAP_H);
     high_bvh = malloc(high_size);
     low_bvh = malloc(low_size);
-    scratch = malloc(mikk_size);
+    scratch = malloc(mikk_size > dilate_size ? mikk_size : dilate_size);
     corner_tangents = (float *)malloc(low.index_count * 4 * sizeof(float));
     texel_map = (tbn_texel *)malloc(texels * sizeof(tbn_texel));
     map_rgb = (unsigned char *)malloc(texels * 3);
@@ -899,12 +900,18 @@ static int demo_bake(const char *dir, unsigned jobs)
     if (!high_bvh || !low_bvh || !scratch || !corner_tangents || !texel_map || !map_rgb || !decoded || !planes)
         goto out_of_memory;
 
-    /* The bake, as tbn bake does it: MikkTSpace tangents, the texel map, the
-     * detailed mesh's BVH, rows over threads. The UV sphere covers the
-     * whole map, so it needs no padding. */
+    /* The bake, as tbn bake does it: MikkTSpace tangents, the texel map
+     * padded (the pole fans leave gaps between their UV triangles, which
+     * bilinear filtering reads into), the detailed mesh's BVH, rows over
+     * threads. Texels that no triangle reaches keep the flat normal. */
     bake_seconds = seconds_now();
+    for (i = 0; i < texels; i++) {
+        map_rgb[3 * i] = map_rgb[3 * i + 1] = 128;
+        map_rgb[3 * i + 2] = 255;
+    }
     if (tbn_mikk_tangents(&b.low.mesh, corner_tangents, scratch, mikk_size) != TBN_OK ||
         tbn_texel_map(&b.low.mesh, BAKE_MAP_W, BAKE_MAP_H, 0, BAKE_MAP_H, texel_map) != TBN_OK ||
+        tbn_texel_dilate(&b.low.mesh, texel_map, BAKE_MAP_W, BAKE_MAP_H, 4, scratch, dilate_size) != TBN_OK ||
         tbn_bvh_build(&b.high, high_bvh, high_size) != TBN_OK || tbn_bvh_build(&b.low.mesh, low_bvh, low_size) != TBN_OK) {
         fprintf(stderr, "tbn: demo: the bake's set-up failed\n");
         goto done;
