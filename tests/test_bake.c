@@ -208,11 +208,11 @@ static void corners_of(const test_mesh *m, uint32_t tri, corners3 *c)
     for (k = 0; k < 3; k++) {
         size_t corner = 3 * (size_t)tri + (size_t)k, v = m->idx[corner];
         for (j = 0; j < 3; j++) {
-            c->p[k][j] = m->pos[3 * v + (size_t)j];
-            c->n[k][j] = m->nrm[3 * v + (size_t)j];
-            c->t[k][j] = m->tan[4 * corner + (size_t)j];
+            c->p[k][j] = (double)m->pos[3 * v + (size_t)j];
+            c->n[k][j] = (double)m->nrm[3 * v + (size_t)j];
+            c->t[k][j] = (double)m->tan[4 * corner + (size_t)j];
         }
-        c->w[k] = m->tan[4 * corner + 3];
+        c->w[k] = (double)m->tan[4 * corner + 3];
     }
 }
 
@@ -293,9 +293,9 @@ static void read_tangent(const tbn_image *im, size_t i, tbn_green green, double 
 {
     if (im->format == TBN_FORMAT_RGB32F) {
         const float *p = (const float *)im->pixels + 3 * i;
-        v[0] = p[0];
-        v[1] = p[1];
-        v[2] = p[2];
+        v[0] = (double)p[0];
+        v[1] = (double)p[1];
+        v[2] = (double)p[2];
     } else {
         const unsigned char *p = (const unsigned char *)im->pixels + 4 * i;
         int k;
@@ -404,13 +404,13 @@ static void sphere_errors(const sphere_case *sc, tbn_pixel_frame pf, tbn_green g
         if (t->triangle == TBN_NO_TRIANGLE)
             continue;
         corners_of(&sc->low, t->triangle, &c);
-        interp(&c, t->b1, t->b2, p, nn);
-        ck_assert(analytic_hit(p, nn, opt.max_front, opt.max_rear, &s));
+        interp(&c, (double)t->b1, (double)t->b2, p, nn);
+        ck_assert(analytic_hit(p, nn, (double)opt.max_front, (double)opt.max_rear, &s));
         for (k = 0; k < 3; k++)
             x[k] = p[k] + s * nn[k];
         bump_normal(x, want);
         read_tangent(&tan, i, green, v);
-        shade(&c, pf, t->b1, t->b2, v, got);
+        shade(&c, pf, (double)t->b1, (double)t->b2, v, got);
         err[n++] = angle_deg(got, want);
         sum += err[n - 1];
     }
@@ -484,14 +484,14 @@ START_TEST(sphere_displacement_and_object_map)
         if (t->triangle == TBN_NO_TRIANGLE)
             continue;
         corners_of(&sc.low, t->triangle, &c);
-        interp(&c, t->b1, t->b2, p, nn);
-        ck_assert(analytic_hit(p, nn, sc.opt.max_front, sc.opt.max_rear, &s));
+        interp(&c, (double)t->b1, (double)t->b2, p, nn);
+        ck_assert(analytic_hit(p, nn, (double)sc.opt.max_front, (double)sc.opt.max_rear, &s));
         e = fabs((double)((const float *)disp.pixels)[i] - s);
         sum += e;
         worst = e > worst ? e : worst;
         for (k = 0; k < 3; k++) {
             x[k] = p[k] + s * nn[k];
-            got[k] = ((const float *)obj.pixels)[3 * i + (size_t)k];
+            got[k] = (double)((const float *)obj.pixels)[3 * i + (size_t)k];
         }
         bump_normal(x, want);
         asum += angle_deg(got, want);
@@ -616,7 +616,7 @@ START_TEST(mirrored_islands)
                 island = t->triangle >= 2;
                 ck_assert(c.w[0] == (island ? -1.0 : 1.0));
                 read_tangent(&tan, i, TBN_GREEN_UP, v);
-                shade(&c, (tbn_pixel_frame)pf, t->b1, t->b2, v, got);
+                shade(&c, (tbn_pixel_frame)pf, (double)t->b1, (double)t->b2, v, got);
                 ck_assert_msg(angle_deg(got, want) < 1e-4, "frame %d island %d: %g deg", pf, island,
                               angle_deg(got, want));
                 /* The plane leans toward -x: +T on the left island is +x, on
@@ -771,7 +771,7 @@ START_TEST(supersample_converges_at_a_crease)
                 f = x0 <= lo ? 0 : x0 >= hi ? 1 : (x0 - lo) / (hi - lo);
                 mean_normal(n1, n2, f, want);
                 for (k = 0; k < 3; k++)
-                    got[k] = v[k];
+                    got[k] = (double)v[k];
                 /* n rays a row find the fraction to within 1 / 2n. */
                 for (side = -1; side <= 1; side += 2) {
                     double g = f + side * 0.5 / ns[q], other[3], a;
@@ -982,7 +982,7 @@ START_TEST(hard_edges_with_and_without_averaged_rays)
         if (t->triangle == TBN_NO_TRIANGLE)
             continue;
         corners_of(&low, t->triangle, &c);
-        interp(&c, t->b1, t->b2, p, n);
+        interp(&c, (double)t->b1, (double)t->b2, p, n);
         for (k = 0; k < 3; k++)
             axis = fabs(n[k]) > 0.5 ? k : axis;
         for (k = 0; k < 3; k++) {
