@@ -368,6 +368,80 @@ START_TEST(average_rays_close_the_gaps)
 }
 END_TEST
 
+/* The quad of write_low_quad as glTF (v = 1 - y: glTF's v runs down the
+ * image), with a TANGENT attribute that MikkTSpace would not give: T =
+ * (1, 1, 0) / sqrt 2, w = +1, so the file's bitangent w (N x T) is
+ * (-1, 1, 0) / sqrt 2. */
+static void write_gltf_quad(void)
+{
+    const float r = (float)(1 / sqrt(2.0));
+    const float data[] = { 0, 0, 0, 1, 0, 0, 0, 1, 0, 1, 1, 0,                  /* positions */
+                           0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1,                  /* normals */
+                           r, r, 0, 1, r, r, 0, 1, r, r, 0, 1, r, r, 0, 1,      /* tangents */
+                           0, 1, 1, 1, 0, 0, 1, 0 };                            /* texture coordinates */
+    const uint16_t indices[] = { 0, 1, 3, 0, 3, 2 };
+    FILE *f = fopen(path_in("quad.bin"), "wb");
+    ck_assert_ptr_nonnull(f);
+    ck_assert_uint_eq(fwrite(data, sizeof data, 1, f), 1);
+    ck_assert_uint_eq(fwrite(indices, sizeof indices, 1, f), 1);
+    fclose(f);
+    f = fopen(path_in("quad.gltf"), "w");
+    ck_assert_ptr_nonnull(f);
+    fputs("{\"asset\":{\"version\":\"2.0\"},\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+          "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0,\"NORMAL\":1,\"TANGENT\":2,"
+          "\"TEXCOORD_0\":3},\"indices\":4}]}],"
+          "\"buffers\":[{\"byteLength\":204,\"uri\":\"quad.bin\"}],"
+          "\"bufferViews\":[{\"buffer\":0,\"byteOffset\":0,\"byteLength\":48},"
+          "{\"buffer\":0,\"byteOffset\":48,\"byteLength\":48},{\"buffer\":0,\"byteOffset\":96,\"byteLength\":64},"
+          "{\"buffer\":0,\"byteOffset\":160,\"byteLength\":32},{\"buffer\":0,\"byteOffset\":192,\"byteLength\":12}],"
+          "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\","
+          "\"min\":[0,0,0],\"max\":[1,1,0]},"
+          "{\"bufferView\":1,\"componentType\":5126,\"count\":4,\"type\":\"VEC3\"},"
+          "{\"bufferView\":2,\"componentType\":5126,\"count\":4,\"type\":\"VEC4\"},"
+          "{\"bufferView\":3,\"componentType\":5126,\"count\":4,\"type\":\"VEC2\"},"
+          "{\"bufferView\":4,\"componentType\":5123,\"count\":6,\"type\":\"SCALAR\"}]}\n", f);
+    fclose(f);
+}
+
+/* The tilted plane of tilted_plane_colour_and_height under the glTF quad.
+ * MikkTSpace: T = +x and, v running up the quad, B = -y (w = -1), so the
+ * map's green is -(n . B) = -0.2 / |n|. The file's tangents: T = (1, 1, 0)
+ * / sqrt 2 and B = w (N x T) with w = -1, the file's bitangent pointing up
+ * the image: B = (1, -1, 0) / sqrt 2; n . T = -0.2 / sqrt 2 / |n| and the
+ * green -(n . B) the same. */
+START_TEST(tangents_from_the_file)
+{
+    const double len = sqrt(1.04), d = 0.2 / sqrt(2.0) / len;
+    cli_pixels mikk, file;
+    char out[512];
+    make_work_dir();
+    write_gltf_quad();
+    write_high_plane("tilt.obj", 0, 0.2, 0.05);
+    ck_assert_int_eq(run_tool("bake --high tilt.obj --low quad.gltf --size 16 --front 0.5 --rear 0.5 -o mikk.png"),
+                     0);
+    ck_assert_int_eq(run_tool("bake --high tilt.obj --low quad.gltf --size 16 --front 0.5 --rear 0.5 "
+                              "--tangents-from-file -o file.png"), 0);
+    read_text("out", out, sizeof out);
+    ck_assert_msg(strstr(out, "no tangents") == NULL, "%s", out);
+    read_map("mikk.png", &mikk, 3, 8);
+    read_map("file.png", &file, 3, 8);
+    ck_assert_uint_eq(mikk.data[0], unorm8(0));
+    ck_assert_uint_eq(mikk.data[1], unorm8(-0.2 / len));
+    ck_assert_uint_eq(mikk.data[2], unorm8(1 / len));
+    ck_assert_uint_eq(file.data[0], unorm8(-d));
+    ck_assert_uint_eq(file.data[1], unorm8(-d));
+    ck_assert_uint_eq(file.data[2], unorm8(1 / len));
+    cli_pixels_free(&mikk);
+    cli_pixels_free(&file);
+    /* An OBJ has no tangents: MikkTSpace's, with a note. */
+    write_low_quad("low.obj", 1);
+    ck_assert_int_eq(run_tool("bake --high tilt.obj --low low.obj --size 16 --tangents-from-file -o n.png"), 0);
+    read_text("out", out, sizeof out);
+    ck_assert_msg(strstr(out, "no tangents") != NULL, "%s", out);
+    remove_work_dir();
+}
+END_TEST
+
 START_TEST(bake_errors_are_one_line)
 {
     /* Usage errors exit 2, failures of the work 1. */
@@ -434,6 +508,7 @@ static Suite *bake_suite(void)
     tcase_add_test(core, tilted_plane_colour_and_height);
     tcase_add_test(core, short_rays_miss);
     tcase_add_test(core, average_rays_close_the_gaps);
+    tcase_add_test(core, tangents_from_the_file);
     tcase_add_test(limits, bake_errors_are_one_line);
     suite_add_tcase(s, core);
     suite_add_tcase(s, limits);
