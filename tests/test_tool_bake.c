@@ -115,6 +115,24 @@ START_TEST(flat_high_bakes_flat)
     cli_pixels_free(&n);
     cli_pixels_free(&o);
     cli_pixels_free(&a);
+    /* 16 bits: flat is 32768 32768 65535, in tangent and object space; the
+     * two-channel layouts are RGB with blue 0. */
+    ck_assert_int_eq(run_tool("bake --high high.obj --low low.obj --size 16 --format rgb16 -o n16.png "
+                              "--object-space o16.png"), 0);
+    ck_assert_int_eq(run_tool("bake --high high.obj --low low.obj --size 16 --format rg8 -o rg.png"), 0);
+    read_map("n16.png", &n, 3, 16);
+    read_map("o16.png", &o, 3, 16);
+    read_map("rg.png", &a, 3, 8);
+    for (x = 0; x < S * S; x++) {
+        ck_assert(cli_png_sample(n.data, 3 * x, 16) == 32768 && cli_png_sample(n.data, 3 * x + 1, 16) == 32768 &&
+                  cli_png_sample(n.data, 3 * x + 2, 16) == 65535);
+        ck_assert(cli_png_sample(o.data, 3 * x, 16) == 32768 && cli_png_sample(o.data, 3 * x + 1, 16) == 32768 &&
+                  cli_png_sample(o.data, 3 * x + 2, 16) == 65535);
+        ck_assert(a.data[3 * x] == 128 && a.data[3 * x + 1] == 128 && a.data[3 * x + 2] == 0);
+    }
+    cli_pixels_free(&n);
+    cli_pixels_free(&o);
+    cli_pixels_free(&a);
     remove_work_dir();
 }
 END_TEST
