@@ -175,7 +175,7 @@ AC_MSG_NOTICE([
   warnings:     $WARN_CFLAGS $LIB_WARN_CFLAGS
   SIMD:         $enable_simd
   C++ tests:    $tbn_have_cxx
-  tbn command:  $tbn_have_png (libpng), tbn space $tbn_found_assimp (Assimp)
+  tbn command:  $tbn_have_png (libpng), tbn space and bake $tbn_found_assimp (Assimp)
   make check:   $tbn_have_check (Check)
   bench:        $enable_bench
   bench peers:  meshoptimizer $tbn_have_meshopt, NVTT $tbn_have_nvtt, Embree $tbn_have_embree, Assimp $tbn_have_assimp, mikktspace.c $tbn_have_mikktspace
