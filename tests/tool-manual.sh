@@ -13,6 +13,11 @@ commands=$("$tool" --help | awk '/^commands:/ { listing = 1; next } listing && N
 [ -n "$commands" ] || { echo "tbn --help lists no commands"; exit 1; }
 for command in $commands; do
     printf '%s\n' "$text" | grep -q "^\.SS $command\$" || { echo "tbn.1 has no section for $command"; status=1; }
+    # A command this build left out (space and bake without Assimp) has no help to compare.
+    if "$tool" "$command" --help 2>&1 >/dev/null | grep -q "built without"; then
+        echo "tbn $command is not built here: its options not checked"
+        continue
+    fi
     options=$("$tool" "$command" --help | grep -o -- '--[a-z][a-z-]*' | sort -u)
     [ -n "$options" ] || { echo "tbn $command --help lists no options"; status=1; }
     for option in $options; do
