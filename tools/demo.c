@@ -912,7 +912,8 @@ static int demo_bake(const char *dir, unsigned jobs)
     if (tbn_mikk_tangents(&b.low.mesh, corner_tangents, scratch, mikk_size) != TBN_OK ||
         tbn_texel_map(&b.low.mesh, BAKE_MAP_W, BAKE_MAP_H, 0, BAKE_MAP_H, texel_map) != TBN_OK ||
         tbn_texel_dilate(&b.low.mesh, texel_map, BAKE_MAP_W, BAKE_MAP_H, 4, scratch, dilate_size) != TBN_OK ||
-        tbn_bvh_build(&b.high, high_bvh, high_size) != TBN_OK || tbn_bvh_build(&b.low.mesh, low_bvh, low_size) != TBN_OK) {
+        tbn_bvh_build(&b.high, high_bvh, high_size) != TBN_OK ||
+        tbn_bvh_build(&b.low.mesh, low_bvh, low_size) != TBN_OK) {
         fprintf(stderr, "tbn: demo: the bake's set-up failed\n");
         goto done;
     }
