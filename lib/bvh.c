@@ -1,5 +1,5 @@
 /*
- * Ray casting against a triangle mesh: a binary BVH in the caller's memory,
+ * Ray casting against a triangle mesh: a 4-wide BVH in the caller's memory,
  * built top-down with binned SAH (lib/bvh_internal.h has the layout), and a
  * watertight ray-triangle test (Woop, Benthin and Wald, "Watertight
  * Ray/Triangle Intersection", JCGT 2013) evaluated in double precision on
@@ -13,7 +13,12 @@
  * it is the exact negation of its neighbour's, and a ray through the edge or
  * a vertex gets a zero that both triangles accept). The box test is in double
  * too, widened by a relative margin far above its rounding, so that no box of
- * a triangle the exact test hits is ever skipped.
+ * a triangle the exact test hits is ever skipped; a double holds any float
+ * difference exactly enough that the test needs no case for huge or tiny
+ * boxes, which is also why the kernels keep it in double (4 lanes on AVX2).
+ *
+ * The answer is the least (float t, index) over every triangle accepted, so
+ * the order in which nodes and triangles are visited changes only the time.
  */
 #include "bvh_internal.h"
 
@@ -26,13 +31,20 @@ static size_t triangle_count_of(const tbn_mesh *mesh)
     return (mesh->indices ? mesh->index_count : mesh->vertex_count) / 3;
 }
 
+/* Every node but a root that is one leaf has at least two children, and
+ * there are at most as many leaves as triangles: n - 1 nodes. */
+static size_t max_nodes_for(size_t triangles)
+{
+    return triangles == 0 ? 0 : (triangles == 1 ? 1 : triangles - 1);
+}
+
 static size_t bvh_size_for(size_t triangles)
 {
-    size_t nodes = triangles ? 2 * triangles - 1 : 0, size, part;
+    size_t size, part;
     if (triangles > TBNI_BVH_MAX_TRIANGLES)
         return 0;
     size = TBNI_BVH_HEADER + 63;
-    if (!tbni_size_mul(nodes, sizeof(tbni_bvh_node), &part) || !tbni_size_add(size, part, &size))
+    if (!tbni_size_mul(max_nodes_for(triangles), sizeof(tbni_bvh_node), &part) || !tbni_size_add(size, part, &size))
         return 0;
     if (!tbni_size_mul(triangles, sizeof(tbni_bvh_triangle), &part) || !tbni_size_add(size, part, &size))
         return 0;
@@ -68,22 +80,25 @@ bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view)
 
 /* ---- Build ---- */
 
-typedef struct cbounds {
-    double lo[3], hi[3];
-} cbounds;
-
-/* A triangle while the tree is built: its box and its index in the mesh.
- * The corners are copied into the records once the order is final. */
+/* A triangle while the tree is built: its box, its index in the mesh, and
+ * the bin of the last binning (read back by the partition). The corners are
+ * copied into the records once the order is final. */
 typedef struct bref {
     float lo[3], hi[3];
-    uint32_t id, pad;
+    uint32_t id, bin;
 } bref;
 
-static void centroid(const bref *t, double c[3])
+/* Records [begin, end), their box and the bounds of their centroids. */
+typedef struct range {
+    uint32_t begin, end, depth;
+    float lo[3], hi[3];
+    float clo[3], chi[3];
+} range;
+
+/* Centroids in float, as halves summed: no overflow for any finite box. */
+static inline float centroid(const bref *t, unsigned k)
 {
-    c[0] = 0.5 * ((double)t->lo[0] + (double)t->hi[0]);
-    c[1] = 0.5 * ((double)t->lo[1] + (double)t->hi[1]);
-    c[2] = 0.5 * ((double)t->lo[2] + (double)t->hi[2]);
+    return 0.5f * t->lo[k] + 0.5f * t->hi[k];
 }
 
 static void box_empty(float lo[3], float hi[3])
@@ -95,30 +110,12 @@ static void box_empty(float lo[3], float hi[3])
     }
 }
 
-static void box_grow_box(float lo[3], float hi[3], const float blo[3], const float bhi[3])
+static inline void box_grow(float lo[3], float hi[3], const float blo[3], const float bhi[3])
 {
     int k;
     for (k = 0; k < 3; k++) {
         lo[k] = blo[k] < lo[k] ? blo[k] : lo[k];
         hi[k] = bhi[k] > hi[k] ? bhi[k] : hi[k];
-    }
-}
-
-static void cb_empty(cbounds *c)
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        c->lo[k] = DBL_MAX;
-        c->hi[k] = -DBL_MAX;
-    }
-}
-
-static void cb_grow(cbounds *c, const double p[3])
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        c->lo[k] = p[k] < c->lo[k] ? p[k] : c->lo[k];
-        c->hi[k] = p[k] > c->hi[k] ? p[k] : c->hi[k];
     }
 }
 
@@ -131,74 +128,70 @@ static double half_area(const float lo[3], const float hi[3])
     return dx * dy + dy * dz + dz * dx;
 }
 
-/* Bounds of records [b, e), boxes and centroids. */
-static void range_bounds(const bref *tri, size_t b, size_t e, float lo[3], float hi[3], cbounds *cb)
+/* Boxes and centroid bounds of records [r->begin, r->end). */
+static void range_bounds(const bref *tri, range *r)
 {
-    size_t i;
-    double c[3];
-    box_empty(lo, hi);
-    cb_empty(cb);
-    for (i = b; i < e; i++) {
-        box_grow_box(lo, hi, tri[i].lo, tri[i].hi);
-        centroid(&tri[i], c);
-        cb_grow(cb, c);
+    uint32_t i;
+    unsigned k;
+    box_empty(r->lo, r->hi);
+    box_empty(r->clo, r->chi);
+    for (i = r->begin; i < r->end; i++) {
+        float c[3];
+        box_grow(r->lo, r->hi, tri[i].lo, tri[i].hi);
+        for (k = 0; k < 3; k++)
+            c[k] = centroid(&tri[i], k);
+        box_grow(r->clo, r->chi, c, c);
     }
 }
 
 typedef struct bin {
     float lo[3], hi[3];
-    size_t count;
+    float clo[3], chi[3];
+    uint32_t count;
 } bin;
 
-static unsigned bin_of(double c, double cmin, double scale, unsigned nb)
-{
-    double x = (c - cmin) * scale;
-    if (!(x > 0.0))
-        return 0;
-    if (x >= (double)(nb - 1))
-        return nb - 1;
-    return (unsigned)x;
-}
-
-typedef struct build_item {
-    uint32_t node, depth;
-    size_t begin, end;
-    cbounds cb;
-} build_item;
-
-/* Splits records [b, e) of a node with centroid bounds cb by binned SAH
- * along the longest centroid axis. Returns false when SAH keeps it a leaf
- * (or cannot split); else the split index and the children's bounds. */
-static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, const cbounds *cb,
-                      size_t *mid, float lo[2][3], float hi[2][3], cbounds ccb[2])
+/* Splits r by binned SAH along its longest centroid axis, partitioning its
+ * records in place: 1 with the halves, 0 when SAH keeps r a leaf, -1 when
+ * binning cannot split it. */
+static int sah_split(bref *tri, const range *r, range half[2])
 {
     bin bins[TBNI_BVH_BINS];
-    double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, scale, cmin, leaf_cost, c[3];
-    size_t right_count[TBNI_BVH_BINS], count = e - b, i, j, left_n, right_n;
-    float rlo[3], rhi[3], llo[3], lhi[3];
-    unsigned best = 0, k, axis = 0, nb;
+    double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, leaf_cost, area;
+    uint32_t right_count[TBNI_BVH_BINS], count = r->end - r->begin, i, j, left_n, right_n;
+    float rlo[3], rhi[3], llo[3], lhi[3], cmin, scale, last;
+    unsigned best = 0, k, axis = 0, nb, s;
     for (k = 0; k < 3; k++)
-        if (cb->hi[k] - cb->lo[k] > extent) {
-            extent = cb->hi[k] - cb->lo[k];
+        if ((double)r->chi[k] - (double)r->clo[k] > extent) {
+            extent = (double)r->chi[k] - (double)r->clo[k];
             axis = k;
         }
     if (!(extent > 0.0))
-        return false;
+        return -1;
     /* As many bins as triangles up to TBNI_BVH_BINS (at least 4): small
      * nodes, the most numerous, do not pay for empty bins. */
     nb = count < 4 ? 4u : (count < TBNI_BVH_BINS ? (unsigned)count : TBNI_BVH_BINS);
-    cmin = cb->lo[axis];
-    scale = (double)nb / extent;
+    cmin = r->clo[axis];
+    /* Huge for a tiny extent (even Inf): the bins then just clamp. */
+    scale = (float)((double)nb / extent);
+    last = (float)(nb - 1);
     for (k = 0; k < nb; k++) {
         box_empty(bins[k].lo, bins[k].hi);
+        box_empty(bins[k].clo, bins[k].chi);
         bins[k].count = 0;
     }
-    /* Binning needs the centroid along the axis only; the children's
-     * centroid bounds are gathered by the partition below. */
-    for (i = b; i < e; i++) {
-        bin *bn = &bins[bin_of(0.5 * ((double)tri[i].lo[axis] + (double)tri[i].hi[axis]), cmin, scale, nb)];
+    for (i = r->begin; i < r->end; i++) {
+        bref *t = &tri[i];
+        float c[3], x;
+        bin *bn;
+        for (k = 0; k < 3; k++)
+            c[k] = centroid(t, k);
+        x = (c[axis] - cmin) * scale;
+        x = x < last ? x : last;
+        t->bin = x > 0.0f ? (uint32_t)x : 0u;
+        bn = &bins[t->bin];
         bn->count++;
-        box_grow_box(bn->lo, bn->hi, tri[i].lo, tri[i].hi);
+        box_grow(bn->lo, bn->hi, t->lo, t->hi);
+        box_grow(bn->clo, bn->chi, c, c);
     }
     /* right_count[k], right_area[k]: bins k + 1 and above. */
     box_empty(rlo, rhi);
@@ -206,7 +199,7 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
     right_count[nb - 1] = 0;
     right_area[nb - 1] = 0.0;
     for (k = nb - 1; k > 0; k--) {
-        box_grow_box(rlo, rhi, bins[k].lo, bins[k].hi);
+        box_grow(rlo, rhi, bins[k].lo, bins[k].hi);
         right_n += bins[k].count;
         right_count[k - 1] = right_n;
         right_area[k - 1] = half_area(rlo, rhi);
@@ -215,7 +208,7 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
     left_n = 0;
     for (k = 0; k + 1 < nb; k++) {
         double cost;
-        box_grow_box(llo, lhi, bins[k].lo, bins[k].hi);
+        box_grow(llo, lhi, bins[k].lo, bins[k].hi);
         left_n += bins[k].count;
         if (left_n == 0 || right_count[k] == 0)
             continue;
@@ -226,47 +219,153 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
         }
     }
     if (best_cost == DBL_MAX)
-        return false;
+        return -1;
     /* Costs relative to one triangle test, a node visit costing as much. */
-    leaf_cost = half_area(node->lo, node->hi) * (double)count;
-    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= half_area(node->lo, node->hi) + best_cost)
-        return false;
-    /* Partition in place: bins <= best to the left (the same expression of
-     * the centroid as in the binning, so the same bins). */
-    cb_empty(&ccb[0]);
-    cb_empty(&ccb[1]);
-    i = b;
-    j = e;
-    while (i < j) {
-        centroid(&tri[i], c);
-        if (bin_of(c[axis], cmin, scale, nb) <= best) {
-            cb_grow(&ccb[0], c);
+    area = half_area(r->lo, r->hi);
+    leaf_cost = area * (double)count;
+    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= area + best_cost)
+        return 0;
+    /* Bins <= best to the left, from both ends. */
+    i = r->begin;
+    j = r->end;
+    for (;;) {
+        while (i < j && tri[i].bin <= best)
             i++;
-        } else {
+        while (i < j && tri[j - 1].bin > best)
+            j--;
+        if (i >= j)
+            break;
+        {
             bref t = tri[i];
-            cb_grow(&ccb[1], c);
-            tri[i] = tri[--j];
-            tri[j] = t;
+            tri[i] = tri[j - 1];
+            tri[j - 1] = t;
         }
+        i++;
+        j--;
     }
-    *mid = i;
-    box_empty(lo[0], hi[0]);
-    box_empty(lo[1], hi[1]);
+    for (s = 0; s < 2; s++) {
+        box_empty(half[s].lo, half[s].hi);
+        box_empty(half[s].clo, half[s].chi);
+        half[s].depth = r->depth + 1;
+    }
+    half[0].begin = r->begin;
+    half[0].end = i;
+    half[1].begin = i;
+    half[1].end = r->end;
     for (k = 0; k < nb; k++) {
-        unsigned side = k <= best ? 0u : 1u;
+        s = k <= best ? 0u : 1u;
         if (bins[k].count == 0)
             continue;
-        box_grow_box(lo[side], hi[side], bins[k].lo, bins[k].hi);
+        box_grow(half[s].lo, half[s].hi, bins[k].lo, bins[k].hi);
+        box_grow(half[s].clo, half[s].chi, bins[k].clo, bins[k].chi);
     }
+    return 1;
+}
+
+/* Whether r is split (into half): by SAH while shallow enough, else, or
+ * when SAH cannot, at the middle when r is too large for a leaf. */
+static bool split_range(bref *tri, const range *r, range half[2])
+{
+    uint32_t count = r->end - r->begin;
+    int s = -1;
+    if (count <= 1)
+        return false;
+    if (r->depth < TBNI_BVH_SAH_DEPTH)
+        s = sah_split(tri, r, half);
+    if (s == 1)
+        return true;
+    if (count <= TBNI_BVH_MAX_LEAF)
+        return false;
+    half[0].begin = r->begin;
+    half[0].end = r->begin + count / 2;
+    half[1].begin = half[0].end;
+    half[1].end = r->end;
+    half[0].depth = half[1].depth = r->depth + 1;
+    range_bounds(tri, &half[0]);
+    range_bounds(tri, &half[1]);
     return true;
 }
 
-static void set_node(tbni_bvh_node *n, const float lo[3], const float hi[3])
+/* A range decided: a leaf, or split into halves. */
+typedef struct entry {
+    range r;
+    bool leaf;
+    range half[2];
+} entry;
+
+/* A node made but not yet filled holds, in its own memory, the split of its
+ * range into the two halves it starts from. */
+typedef struct pending {
+    range half[2];
+} pending;
+
+_Static_assert(sizeof(pending) <= sizeof(tbni_bvh_node), "pending fits in a node");
+
+typedef struct build_item {
+    uint32_t node, depth;
+} build_item;
+
+/* Fills node from the halves of its range: the halves are split again, the
+ * largest first, until there are 4 children or all are leaves. Children
+ * that are nodes are made (their splits parked in them) and pushed. */
+static void fill_node(bref *tri, tbni_bvh_node *nodes, uint32_t node, const range half[2], size_t *node_count,
+                      build_item *stack, size_t *sp, uint32_t depth)
 {
-    memcpy(n->lo, lo, sizeof n->lo);
-    memcpy(n->hi, hi, sizeof n->hi);
-    n->first = 0;
-    n->count = 0;
+    entry e[TBNI_BVH_WIDTH];
+    tbni_bvh_node n;
+    unsigned m = 2, c, k;
+    for (c = 0; c < 2; c++) {
+        e[c].r = half[c];
+        e[c].leaf = !split_range(tri, &e[c].r, e[c].half);
+    }
+    while (m < TBNI_BVH_WIDTH) {
+        double best_area = -1.0;
+        unsigned best = TBNI_BVH_WIDTH;
+        for (c = 0; c < m; c++) {
+            double a;
+            if (e[c].leaf)
+                continue;
+            a = half_area(e[c].r.lo, e[c].r.hi);
+            if (a > best_area) {
+                best_area = a;
+                best = c;
+            }
+        }
+        if (best == TBNI_BVH_WIDTH)
+            break;
+        for (c = m; c > best + 1; c--)
+            e[c] = e[c - 1];
+        e[best + 1].r = e[best].half[1];
+        e[best].r = e[best].half[0];
+        e[best].leaf = !split_range(tri, &e[best].r, e[best].half);
+        e[best + 1].leaf = !split_range(tri, &e[best + 1].r, e[best + 1].half);
+        m++;
+    }
+    memset(&n, 0, sizeof n);
+    for (c = 0; c < TBNI_BVH_WIDTH; c++) {
+        for (k = 0; k < 3; k++) {
+            n.box[TBNI_BVH_BOX(0u, k, c)] = c < m ? e[c].r.lo[k] : FLT_MAX;
+            n.box[TBNI_BVH_BOX(1u, k, c)] = c < m ? e[c].r.hi[k] : -FLT_MAX;
+        }
+        if (c >= m) {
+            n.ref[c] = 0;
+            n.count[c] = TBNI_BVH_NONE;
+        } else if (e[c].leaf) {
+            n.ref[c] = e[c].r.begin;
+            n.count[c] = e[c].r.end - e[c].r.begin;
+        } else {
+            pending p;
+            uint32_t child = (uint32_t)(*node_count)++;
+            p.half[0] = e[c].half[0];
+            p.half[1] = e[c].half[1];
+            memcpy(&nodes[child], &p, sizeof p);
+            n.ref[c] = child;
+            n.count[c] = 0;
+            stack[*sp].node = child;
+            stack[(*sp)++].depth = depth + 1;
+        }
+    }
+    memcpy(&nodes[node], &n, sizeof n);
 }
 
 tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
@@ -277,7 +376,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     unsigned char *base, *data;
     tbni_bvh_node *nodes;
     bref *tri;
-    build_item stack[TBNI_BVH_MAX_DEPTH + 4];
+    build_item stack[TBNI_BVH_STACK];
     size_t need, n, kept = 0, i, sp = 0, node_count = 0, max_nodes;
     uint32_t depth = 0;
 
@@ -298,7 +397,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     base = (unsigned char *)bvh;
     data = base + TBNI_BVH_HEADER;
     data += (64 - (uintptr_t)data % 64) % 64;
-    max_nodes = n ? 2 * n - 1 : 0;
+    max_nodes = max_nodes_for(n);
     nodes = (tbni_bvh_node *)(void *)data;
     /* The boxes first, where the records will be (after the largest node
      * array): 32 bytes a triangle where a record takes 40. */
@@ -321,72 +420,42 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
             r.hi[k] = d > hi ? d : hi;
         }
         r.id = (uint32_t)i;
-        r.pad = 0;
+        r.bin = 0;
         tri[kept++] = r;
     }
 
     if (kept > 0) {
-        float lo[3], hi[3];
-        cbounds cb;
-        range_bounds(tri, 0, kept, lo, hi, &cb);
-        set_node(&nodes[0], lo, hi);
+        range root, half[2];
+        root.begin = 0;
+        root.end = (uint32_t)kept;
+        root.depth = 0;
+        range_bounds(tri, &root);
         node_count = 1;
-        stack[0].node = 0;
-        stack[0].depth = 0;
-        stack[0].begin = 0;
-        stack[0].end = kept;
-        stack[0].cb = cb;
-        sp = 1;
+        if (split_range(tri, &root, half)) {
+            fill_node(tri, nodes, 0, half, &node_count, stack, &sp, 0);
+        } else {
+            /* One leaf under the root. */
+            tbni_bvh_node r;
+            unsigned c, k;
+            memset(&r, 0, sizeof r);
+            for (c = 0; c < TBNI_BVH_WIDTH; c++) {
+                for (k = 0; k < 3; k++) {
+                    r.box[TBNI_BVH_BOX(0u, k, c)] = c == 0 ? root.lo[k] : FLT_MAX;
+                    r.box[TBNI_BVH_BOX(1u, k, c)] = c == 0 ? root.hi[k] : -FLT_MAX;
+                }
+                r.ref[c] = 0;
+                r.count[c] = c == 0 ? (uint32_t)kept : TBNI_BVH_NONE;
+            }
+            memcpy(&nodes[0], &r, sizeof r);
+        }
     }
     while (sp > 0) {
         build_item it = stack[--sp];
-        for (;;) {
-            tbni_bvh_node *node = &nodes[it.node];
-            size_t count = it.end - it.begin, mid = 0;
-            float clo[2][3], chi[2][3];
-            cbounds ccb[2];
-            bool split = false;
-            build_item child[2];
-            if (it.depth > depth)
-                depth = it.depth;
-            if (count > 1 && it.depth < TBNI_BVH_SAH_DEPTH)
-                split = sah_split(tri, node, it.begin, it.end, &it.cb, &mid, clo, chi, ccb);
-            if (!split && count > TBNI_BVH_MAX_LEAF) {
-                /* No useful SAH split (or too deep): halve the range. */
-                mid = it.begin + count / 2;
-                range_bounds(tri, it.begin, mid, clo[0], chi[0], &ccb[0]);
-                range_bounds(tri, mid, it.end, clo[1], chi[1], &ccb[1]);
-                split = true;
-            }
-            if (!split) {
-                node->first = (uint32_t)it.begin;
-                node->count = (uint32_t)count;
-                break;
-            }
-            node->first = (uint32_t)node_count;
-            node->count = 0;
-            set_node(&nodes[node_count], clo[0], chi[0]);
-            set_node(&nodes[node_count + 1], clo[1], chi[1]);
-            child[0].node = (uint32_t)node_count;
-            child[1].node = (uint32_t)node_count + 1;
-            node_count += 2;
-            child[0].depth = child[1].depth = it.depth + 1;
-            child[0].begin = it.begin;
-            child[0].end = mid;
-            child[1].begin = mid;
-            child[1].end = it.end;
-            child[0].cb = ccb[0];
-            child[1].cb = ccb[1];
-            /* Go on with the smaller child, keep the larger: the stack never
-             * holds more than log2(n) + 1 items. */
-            if (mid - it.begin > it.end - mid) {
-                stack[sp++] = child[0];
-                it = child[1];
-            } else {
-                stack[sp++] = child[1];
-                it = child[0];
-            }
-        }
+        pending p;
+        memcpy(&p, &nodes[it.node], sizeof p);
+        if (it.depth > depth)
+            depth = it.depth;
+        fill_node(tri, nodes, it.node, p.half, &node_count, stack, &sp, it.depth);
     }
     /* The records, in leaf order, from the last down: record i (40 bytes at
      * 40 i) covers only boxes at and after i, already read. Then they move
@@ -423,255 +492,62 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
 
 void tbni_bvh_ray_setup(const float origin[3], const float direction[3], tbni_bvh_ray *ray)
 {
-    int k, kz = 0;
-    double best = -1.0;
-    ray->zero_axes = 0;
-    for (k = 0; k < 3; k++) {
-        ray->o[k] = (double)origin[k];
-        ray->d[k] = (double)direction[k];
-        if (direction[k] == 0.0f) {
-            ray->inv[k] = 0.0;
-            ray->zero_axes |= 1u << k;
-        } else {
-            ray->inv[k] = 1.0 / ray->d[k];
-        }
-        if (fabs(ray->d[k]) > best) {
-            best = fabs(ray->d[k]);
-            kz = k;
-        }
-    }
-    ray->kz = kz;
-    ray->kx = (kz + 1) % 3;
-    ray->ky = (kz + 2) % 3;
-    if (ray->d[kz] < 0.0) {
-        int s = ray->kx;
-        ray->kx = ray->ky;
-        ray->ky = s;
-    }
-    ray->sx = ray->d[ray->kx] / ray->d[kz];
-    ray->sy = ray->d[ray->ky] / ray->d[kz];
-    ray->sz = 1.0 / ray->d[kz];
-}
-
-static inline int triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1, float *b2)
-{
-    const int kx = ray->kx, ky = ray->ky, kz = ray->kz;
-    double a[3], b[3], c[3], ax, ay, bx, by, cx, cy, u, vv, w, det, az, bz, cz, t;
-    int k;
-    for (k = 0; k < 3; k++) {
-        a[k] = (double)v[0][k] - ray->o[k];
-        b[k] = (double)v[1][k] - ray->o[k];
-        c[k] = (double)v[2][k] - ray->o[k];
-    }
-    ax = a[kx] - ray->sx * a[kz];
-    ay = a[ky] - ray->sy * a[kz];
-    bx = b[kx] - ray->sx * b[kz];
-    by = b[ky] - ray->sy * b[kz];
-    cx = c[kx] - ray->sx * c[kz];
-    cy = c[ky] - ray->sy * c[kz];
-    u = cx * by - cy * bx;
-    vv = ax * cy - ay * cx;
-    w = bx * ay - by * ax;
-    if ((u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0))
-        return 0;
-    det = u + vv + w;
-    if (det == 0.0)
-        return 0;
-    az = ray->sz * a[kz];
-    bz = ray->sz * b[kz];
-    cz = ray->sz * c[kz];
-    t = (u * az + vv * bz + w * cz) / det;
-    *t_out = (float)t;
-    *b1 = (float)(vv / det);
-    *b2 = (float)(w / det);
-    return 1;
+    tbni_bvh_ray_init(origin, direction, ray);
 }
 
 int tbni_bvh_triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1, float *b2)
 {
-    return triangle_test(ray, v, t_out, b1, b2);
+    return tbni_bvh_triangle_hit(ray, v, t_out, b1, b2);
 }
 
-/* The box margin, relative: far above the double rounding of the slab test
- * and of the triangle test's t, and above the float rounding of t. */
-#define BOX_MARGIN (1.0 / 1048576.0)
-
-/* The ray's interval through a box, each end widened by BOX_MARGIN; false
- * when a zero direction component leaves the ray outside the box's slab. */
-static bool box_interval(const tbni_bvh_ray *r, const float lo[3], const float hi[3], double *tn_out,
-                         double *tf_out)
+/* The reference: each child's box by tbni_bvh_child_hit_slow. */
+static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
 {
-    double tn = -HUGE_VAL, tf = HUGE_VAL;
-    int k;
-    for (k = 0; k < 3; k++) {
-        double t0, t1;
-        if (r->zero_axes & (1u << k)) {
-            if (r->o[k] < (double)lo[k] || r->o[k] > (double)hi[k])
-                return false;
-            continue;
-        }
-        t0 = ((double)lo[k] - r->o[k]) * r->inv[k];
-        t1 = ((double)hi[k] - r->o[k]) * r->inv[k];
-        if (r->inv[k] < 0.0) {
-            double s = t0;
-            t0 = t1;
-            t1 = s;
-        }
-        tn = t0 > tn ? t0 : tn;
-        tf = t1 < tf ? t1 : tf;
-    }
-    *tn_out = tn - fabs(tn) * BOX_MARGIN;
-    *tf_out = tf + fabs(tf) * BOX_MARGIN;
-    return true;
-}
-
-/* Whether the ray meets the box at some t in [t_lo, t_hi]; *near receives the
- * entry t (widened). Rays with a zero direction component take this path. */
-static bool box_hit_slow(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
-{
-    double tn, tf;
-    if (!box_interval(r, n->lo, n->hi, &tn, &tf) || tn > tf || tf < t_lo || tn > t_hi)
-        return false;
-    *near = tn;
-    return true;
-}
-
-/* The same without branches, for rays with no zero direction component:
- * near[k] and far[k] index the box's six floats (lo then hi) by the sign of
- * the direction. */
-static inline bool box_hit(const tbni_bvh_ray *r, const unsigned near_i[3], const unsigned far_i[3],
-                           const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
-{
-    float b[6]; /* lo[3] then hi[3] */
-    double x0, x1, y0, y1, z0, z1, tn, tf;
-    if (r->zero_axes)
-        return box_hit_slow(r, n, t_lo, t_hi, near);
-    memcpy(b, n, sizeof b);
-    x0 = ((double)b[near_i[0]] - r->o[0]) * r->inv[0];
-    x1 = ((double)b[far_i[0]] - r->o[0]) * r->inv[0];
-    y0 = ((double)b[near_i[1]] - r->o[1]) * r->inv[1];
-    y1 = ((double)b[far_i[1]] - r->o[1]) * r->inv[1];
-    z0 = ((double)b[near_i[2]] - r->o[2]) * r->inv[2];
-    z1 = ((double)b[far_i[2]] - r->o[2]) * r->inv[2];
-    tn = x0 > y0 ? x0 : y0;
-    tn = z0 > tn ? z0 : tn;
-    tf = x1 < y1 ? x1 : y1;
-    tf = z1 < tf ? z1 : tf;
-    tn -= fabs(tn) * BOX_MARGIN;
-    tf += fabs(tf) * BOX_MARGIN;
-    *near = tn;
-    return tn <= tf && tf >= t_lo && tn <= t_hi;
-}
-
-/* A hit counts only where its float t lies in the ray's interval through
- * the triangle's own box (widened as the nodes' are). That rejects the
- * meaningless hits that rounding can give a triangle far smaller than its
- * distance from the ray origin, and, since every node box holds its
- * triangles' boxes, no node around an accepted hit is ever skipped. */
-static bool hit_in_triangle_box(const tbni_bvh_ray *r, const float v[3][3], float t)
-{
-    float lo[3], hi[3];
-    double tn, tf;
-    int k;
-    for (k = 0; k < 3; k++) {
-        float a = v[0][k], b = v[1][k], c = v[2][k];
-        lo[k] = a < b ? a : b;
-        hi[k] = a < b ? b : a;
-        lo[k] = c < lo[k] ? c : lo[k];
-        hi[k] = c > hi[k] ? c : hi[k];
-    }
-    if (!box_interval(r, lo, hi, &tn, &tf))
-        return false;
-    return tn <= (double)t && (double)t <= tf;
-}
-
-typedef struct stack_item {
-    uint32_t node;
-    double near;
-} stack_item;
-
-static int raycast_scalar(const tbni_bvh_view *view, const float origin[3], const float direction[3],
-                          float t_min, float t_max, tbn_hit *hit)
-{
+    const tbni_bvh_view *view = q->view;
     tbni_bvh_ray ray;
-    stack_item stack[TBNI_BVH_MAX_DEPTH + 4];
+    tbni_bvh_entry stack[TBNI_BVH_STACK];
+    tbni_bvh_best best;
     size_t sp = 0;
-    uint32_t node = 0, best_id = UINT32_MAX;
-    float best_t = t_max, best_b1 = 0.0f, best_b2 = 0.0f;
-    double near;
-    const tbni_bvh_node *nodes = view->nodes;
-
-    unsigned near_i[3], far_i[3];
-    int k;
+    uint32_t node = 0;
 
     if (view->header.node_count == 0)
         return 0;
-    tbni_bvh_ray_setup(origin, direction, &ray);
-    for (k = 0; k < 3; k++) {
-        near_i[k] = ray.inv[k] < 0.0 ? 3u + (unsigned)k : (unsigned)k;
-        far_i[k] = ray.inv[k] < 0.0 ? (unsigned)k : 3u + (unsigned)k;
-    }
-    if (!box_hit(&ray, near_i, far_i, &nodes[0], (double)t_min, (double)t_max, &near))
-        return 0;
+    tbni_bvh_ray_init(q->origin, q->direction, &ray);
+    best.t = q->t_max;
+    best.id = UINT32_MAX;
+    best.b1 = best.b2 = 0.0f;
     for (;;) {
-        const tbni_bvh_node *n = &nodes[node];
-        if (n->count == 0) {
-            double near0, near1;
-            bool h0 = box_hit(&ray, near_i, far_i, &nodes[n->first], (double)t_min, (double)best_t, &near0);
-            bool h1 = box_hit(&ray, near_i, far_i, &nodes[n->first + 1], (double)t_min, (double)best_t, &near1);
-            if (h0 && h1) {
-                if (near0 <= near1) {
-                    stack[sp].node = n->first + 1;
-                    stack[sp++].near = near1;
-                    node = n->first;
-                } else {
-                    stack[sp].node = n->first;
-                    stack[sp++].near = near0;
-                    node = n->first + 1;
-                }
-                continue;
-            }
-            if (h0 || h1) {
-                node = h0 ? n->first : n->first + 1;
-                continue;
-            }
-        } else {
-            uint32_t i;
-            for (i = n->first; i < n->first + n->count; i++) {
-                const tbni_bvh_triangle *t = &view->triangles[i];
-                float tt, b1, b2;
-                if (!triangle_test(&ray, (const float(*)[3])t->v, &tt, &b1, &b2))
-                    continue;
-                if (!(tt >= t_min && tt <= best_t) || !isfinite(tt))
-                    continue;
-                if (tt == best_t && t->id >= best_id)
-                    continue;
-                if (!hit_in_triangle_box(&ray, (const float(*)[3])t->v, tt))
-                    continue;
-                best_t = tt;
-                best_id = t->id;
-                best_b1 = b1;
-                best_b2 = b2;
-            }
-        }
-        /* Pop the next node still in range. */
+        const tbni_bvh_node *n = &view->nodes[node];
+        double near[4];
+        unsigned c, mask = 0;
+        for (c = 0; c < TBNI_BVH_WIDTH; c++)
+            if (tbni_bvh_child_hit_slow(&ray, n, c, (double)q->t_min, (double)best.t, &near[c]))
+                mask |= 1u << c;
+        if (sp + TBNI_BVH_WIDTH > TBNI_BVH_STACK)
+            return 0; /* not a tree tbn_bvh_build made */
+        sp = tbni_bvh_push_children(n, mask, near, stack, sp);
+        /* Pop the next node still in range; leaves on the way are tested. */
         for (;;) {
+            tbni_bvh_entry e;
             if (sp == 0)
                 goto done;
-            sp--;
-            if (stack[sp].near <= (double)best_t) {
-                node = stack[sp].node;
+            e = stack[--sp];
+            if (!(e.near <= (double)best.t))
+                continue;
+            if (e.count == 0) {
+                node = e.ref;
                 break;
             }
+            tbni_bvh_leaf(&ray, &view->triangles[e.ref], e.count, q->t_min, &best);
         }
     }
 done:
-    if (best_id == UINT32_MAX)
+    if (best.id == UINT32_MAX)
         return 0;
-    hit->triangle = best_id;
-    hit->t = best_t;
-    hit->b1 = best_b1;
-    hit->b2 = best_b2;
+    hit->triangle = best.id;
+    hit->t = best.t;
+    hit->b1 = best.b1;
+    hit->b2 = best.b2;
     return 1;
 }
 
@@ -679,21 +555,35 @@ int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3]
                         float t_min, float t_max, tbn_hit *hit)
 {
     tbni_bvh_view view;
-    float o[3], d[3];
+    tbni_bvh_query q;
     tbn_hit h;
     int r;
-    (void)level; /* the scalar reference is the only kernel */
     /* A miss, as API users test the result for truth: no error value that
      * reads as a hit. */
     if (!bvh || !origin || !direction || !hit || !tbni_bvh_view_of(bvh, &view))
         return 0;
-    tbni_getf(o, origin, 3);
-    tbni_getf(d, direction, 3);
-    if (!tbni_isfinite3(o) || !tbni_isfinite3(d) || (d[0] == 0.0f && d[1] == 0.0f && d[2] == 0.0f))
+    tbni_getf(q.origin, origin, 3);
+    tbni_getf(q.direction, direction, 3);
+    if (!tbni_isfinite3(q.origin) || !tbni_isfinite3(q.direction) ||
+        (q.direction[0] == 0.0f && q.direction[1] == 0.0f && q.direction[2] == 0.0f))
         return 0;
     if (isnan(t_min) || isnan(t_max) || !(t_min <= t_max))
         return 0;
-    r = raycast_scalar(&view, o, d, t_min, t_max, &h);
+    if (view.header.node_count == 0)
+        return 0;
+    q.view = &view;
+    q.t_min = t_min;
+    q.t_max = t_max;
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: r = tbni_bvh_raycast_kernel_avx2(&q, &h); break;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: r = tbni_bvh_raycast_kernel_sse2(&q, &h); break;
+#endif
+    default: r = raycast_scalar(&q, &h); break;
+    }
     if (r == 1)
         memcpy(hit, &h, sizeof h);
     return r;

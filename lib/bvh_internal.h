@@ -1,15 +1,17 @@
 /*
- * Internals of the BVH module (lib/bvh.c), shared with its tests and bench:
- * the layout of a built BVH in the caller's memory, and the test seam.
+ * Internals of the BVH module (lib/bvh.c), shared with its kernels
+ * (lib/bvh_body.h), tests and bench: the layout of a built BVH in the
+ * caller's memory, the ray-triangle test, and the test seam.
  *
- * Layout (tbn_bvh_size gives the total):
+ * Layout (tbn_bvh_size gives the bound):
  *   - a header of TBNI_BVH_HEADER bytes at the start of the caller's buffer,
  *     read and written with memcpy (the buffer may have any alignment);
  *   - up to 63 bytes of padding, so that the data start on a 64-byte
  *     boundary (the header records how many);
- *   - node_count nodes of 32 bytes, the root first; the two children of an
- *     inner node are adjacent (first_child, first_child + 1), so that both
- *     boxes lie in one cache line;
+ *   - node_count nodes of 128 bytes (two cache lines), the root first: each
+ *     holds the boxes of up to 4 children side by side (structure of arrays,
+ *     so that one vector operation does an axis of all four) and what each
+ *     child is: an inner node, a leaf's range of records, or nothing;
  *   - triangle_count triangle records of 40 bytes, in leaf order: the three
  *     corners as stored in the mesh (floats, bit for bit) and the triangle's
  *     index in the mesh.
@@ -21,19 +23,25 @@
 
 #include "internal.h"
 
-#define TBNI_BVH_MAGIC 0x48564254u /* "TBVH" */
+#define TBNI_BVH_MAGIC 0x34564254u /* "TBV4" */
 #define TBNI_BVH_HEADER 64u
+/* Children of a node. */
+#define TBNI_BVH_WIDTH 4u
 /* Leaves hold at most this many triangles. */
 #define TBNI_BVH_MAX_LEAF 8u
-/* Below this depth nodes are split by the surface area heuristic; deeper
- * ones (and those SAH cannot split) at the middle of their triangle range,
- * which bounds the depth by TBNI_BVH_SAH_DEPTH + 32 and the build time by
- * O(n log n). */
+/* Below this depth of binary splits ranges are split by the surface area
+ * heuristic; deeper ones (and those SAH cannot split) at the middle of their
+ * triangle range, which bounds the depth by TBNI_BVH_SAH_DEPTH + 32 and the
+ * build time by O(n log n). A node's children are one or two binary splits
+ * below it, so the node depth has the same bound. */
 #define TBNI_BVH_SAH_DEPTH 64u
 #define TBNI_BVH_MAX_DEPTH (TBNI_BVH_SAH_DEPTH + 34u)
-#define TBNI_BVH_BINS 32u
+#define TBNI_BVH_BINS 16u
 /* The largest mesh: triangle and node indices fit in 32 bits. */
 #define TBNI_BVH_MAX_TRIANGLES 0x7FFFFFFFu
+/* A traversal keeps at most 3 waiting children per level, plus the 4 of the
+ * node just opened. */
+#define TBNI_BVH_STACK (3u * TBNI_BVH_MAX_DEPTH + 8u)
 
 typedef struct tbni_bvh_header {
     uint32_t magic;
@@ -41,19 +49,27 @@ typedef struct tbni_bvh_header {
     uint32_t node_count;
     uint32_t triangle_count;  /* records stored (finite triangles) */
     uint32_t mesh_triangles;  /* triangles of the mesh built from */
-    uint32_t depth;           /* levels below the root */
+    uint32_t depth;           /* node levels below the root */
     uint64_t size;            /* tbn_bvh_size of the mesh */
 } tbni_bvh_header;
 
-/* count = 0: an inner node whose children are nodes first and first + 1;
- * count > 0: a leaf over records [first, first + count). */
+/* box[TBNI_BVH_BOX(side, axis, child)]: side 0 the low corner, 1 the high.
+ * Child c is, by count[c]: 0, the inner node ref[c]; 1 to
+ * TBNI_BVH_MAX_LEAF, a leaf over records [ref[c], ref[c] + count[c]);
+ * TBNI_BVH_NONE, no child (the children used come first). An unused child
+ * has the empty box (lo FLT_MAX, hi -FLT_MAX), which no ray meets: on an
+ * axis the ray moves along, its entry is >= 0 and its exit <= 0, not both
+ * 0, and the widening keeps their signs; on one it does not, no origin is
+ * inside. */
+#define TBNI_BVH_BOX(side, axis, child) (((side) * 3u + (axis)) * 4u + (child))
+#define TBNI_BVH_NONE 0xFFFFFFFFu
 typedef struct tbni_bvh_node {
-    float lo[3], hi[3];
-    uint32_t first, count;
+    float box[24];
+    uint32_t ref[4];
+    uint32_t count[4];
 } tbni_bvh_node;
 
-/* The box is read as six consecutive floats. */
-_Static_assert(sizeof(tbni_bvh_node) == 32 && offsetof(tbni_bvh_node, hi) == 12, "tbni_bvh_node layout");
+_Static_assert(sizeof(tbni_bvh_node) == 128, "tbni_bvh_node layout");
 
 typedef struct tbni_bvh_triangle {
     float v[3][3];
@@ -69,9 +85,9 @@ typedef struct tbni_bvh_view {
 
 bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view);
 
-/* The test seam: tbn_bvh_raycast with the node and triangle kernels of the
- * highest level at most `level` (the scalar reference is the only one yet:
- * every level runs it). */
+/* The test seam: tbn_bvh_raycast with the node kernels of the highest level
+ * at most `level` (TBNI_LEVEL_SCALAR: the reference). The ray is checked
+ * (finite, non-zero direction, t_min <= t_max) as the public function does. */
 int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3], const float direction[3],
                         float t_min, float t_max, tbn_hit *hit);
 
@@ -90,5 +106,229 @@ typedef struct tbni_bvh_ray {
 
 void tbni_bvh_ray_setup(const float origin[3], const float direction[3], tbni_bvh_ray *ray);
 int tbni_bvh_triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t, float *b1, float *b2);
+
+/* The node kernels: tbn_bvh_raycast on a checked view and a checked ray,
+ * writing *hit on a hit. */
+typedef struct tbni_bvh_query {
+    const tbni_bvh_view *view;
+    float origin[3], direction[3];
+    float t_min, t_max;
+} tbni_bvh_query;
+
+#define TBNI_BVH_KERNELS(isa) int tbni_bvh_raycast_kernel_##isa(const tbni_bvh_query *q, tbn_hit *hit);
+#if defined(TBNI_SSE2)
+TBNI_BVH_KERNELS(sse2)
+#endif
+#if defined(TBNI_AVX2)
+TBNI_BVH_KERNELS(avx2)
+#endif
+#undef TBNI_BVH_KERNELS
+
+/* ---- What the reference and the kernels share ---- */
+
+static inline void tbni_bvh_ray_init(const float origin[3], const float direction[3], tbni_bvh_ray *ray)
+{
+    int k, kz = 0;
+    double best = -1.0;
+    ray->zero_axes = 0;
+    for (k = 0; k < 3; k++) {
+        ray->o[k] = (double)origin[k];
+        ray->d[k] = (double)direction[k];
+        if (direction[k] == 0.0f) {
+            ray->inv[k] = 0.0;
+            ray->zero_axes |= 1u << k;
+        } else {
+            ray->inv[k] = 1.0 / ray->d[k];
+        }
+        if (fabs(ray->d[k]) > best) {
+            best = fabs(ray->d[k]);
+            kz = k;
+        }
+    }
+    ray->kz = kz;
+    ray->kx = (kz + 1) % 3;
+    ray->ky = (kz + 2) % 3;
+    if (ray->d[kz] < 0.0) {
+        int s = ray->kx;
+        ray->kx = ray->ky;
+        ray->ky = s;
+    }
+    ray->sx = ray->d[ray->kx] / ray->d[kz];
+    ray->sy = ray->d[ray->ky] / ray->d[kz];
+    ray->sz = 1.0 / ray->d[kz];
+}
+
+/* The box margin, relative: far above the double rounding of the slab test
+ * and of the triangle test's t, and above the float rounding of t. */
+#define TBNI_BVH_BOX_MARGIN (1.0 / 1048576.0)
+
+static inline int tbni_bvh_triangle_hit(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1,
+                                        float *b2)
+{
+    const int kx = ray->kx, ky = ray->ky, kz = ray->kz;
+    double a[3], b[3], c[3], ax, ay, bx, by, cx, cy, u, vv, w, det, az, bz, cz, t;
+    int k;
+    for (k = 0; k < 3; k++) {
+        a[k] = (double)v[0][k] - ray->o[k];
+        b[k] = (double)v[1][k] - ray->o[k];
+        c[k] = (double)v[2][k] - ray->o[k];
+    }
+    ax = a[kx] - ray->sx * a[kz];
+    ay = a[ky] - ray->sy * a[kz];
+    bx = b[kx] - ray->sx * b[kz];
+    by = b[ky] - ray->sy * b[kz];
+    cx = c[kx] - ray->sx * c[kz];
+    cy = c[ky] - ray->sy * c[kz];
+    u = cx * by - cy * bx;
+    vv = ax * cy - ay * cx;
+    w = bx * ay - by * ax;
+    if ((u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0))
+        return 0;
+    det = u + vv + w;
+    if (det == 0.0)
+        return 0;
+    az = ray->sz * a[kz];
+    bz = ray->sz * b[kz];
+    cz = ray->sz * c[kz];
+    t = (u * az + vv * bz + w * cz) / det;
+    *t_out = (float)t;
+    *b1 = (float)(vv / det);
+    *b2 = (float)(w / det);
+    return 1;
+}
+
+/* The ray's interval through a box, each end widened by the margin; false
+ * when a zero direction component leaves the ray outside the box's slab. */
+static inline bool tbni_bvh_box_interval(const tbni_bvh_ray *r, const float lo[3], const float hi[3], double *tn_out,
+                                         double *tf_out)
+{
+    double tn = -HUGE_VAL, tf = HUGE_VAL;
+    int k;
+    for (k = 0; k < 3; k++) {
+        double t0, t1;
+        if (r->zero_axes & (1u << k)) {
+            if (r->o[k] < (double)lo[k] || r->o[k] > (double)hi[k])
+                return false;
+            continue;
+        }
+        t0 = ((double)lo[k] - r->o[k]) * r->inv[k];
+        t1 = ((double)hi[k] - r->o[k]) * r->inv[k];
+        if (r->inv[k] < 0.0) {
+            double s = t0;
+            t0 = t1;
+            t1 = s;
+        }
+        tn = t0 > tn ? t0 : tn;
+        tf = t1 < tf ? t1 : tf;
+    }
+    *tn_out = tn - fabs(tn) * TBNI_BVH_BOX_MARGIN;
+    *tf_out = tf + fabs(tf) * TBNI_BVH_BOX_MARGIN;
+    return true;
+}
+
+/* Child c of node n as a box: whether the ray meets it at some t in
+ * [t_lo, t_hi], with its widened entry t in *near. The kernels compute the
+ * same doubles by the same operations for rays with no zero direction
+ * component, and call this for the others. */
+static inline bool tbni_bvh_child_hit_slow(const tbni_bvh_ray *r, const tbni_bvh_node *n, unsigned c, double t_lo,
+                                           double t_hi, double *near)
+{
+    float lo[3], hi[3];
+    double tn, tf;
+    unsigned k;
+    for (k = 0; k < 3; k++) {
+        lo[k] = n->box[TBNI_BVH_BOX(0u, k, c)];
+        hi[k] = n->box[TBNI_BVH_BOX(1u, k, c)];
+    }
+    if (!tbni_bvh_box_interval(r, lo, hi, &tn, &tf) || tn > tf || tf < t_lo || tn > t_hi)
+        return false;
+    *near = tn;
+    return true;
+}
+
+/* A hit counts only where its float t lies in the ray's interval through
+ * the triangle's own box (widened as the nodes' are). That rejects the
+ * meaningless hits that rounding can give a triangle far smaller than its
+ * distance from the ray origin, and, since every node box holds its
+ * triangles' boxes, no node around an accepted hit is ever skipped. */
+static inline bool tbni_bvh_hit_in_triangle_box(const tbni_bvh_ray *r, const float v[3][3], float t)
+{
+    float lo[3], hi[3];
+    double tn, tf;
+    int k;
+    for (k = 0; k < 3; k++) {
+        float a = v[0][k], b = v[1][k], c = v[2][k];
+        lo[k] = a < b ? a : b;
+        hi[k] = a < b ? b : a;
+        lo[k] = c < lo[k] ? c : lo[k];
+        hi[k] = c > hi[k] ? c : hi[k];
+    }
+    if (!tbni_bvh_box_interval(r, lo, hi, &tn, &tf))
+        return false;
+    return tn <= (double)t && (double)t <= tf;
+}
+
+/* The nearest accepted hit so far; id UINT32_MAX while there is none. */
+typedef struct tbni_bvh_best {
+    float t, b1, b2;
+    uint32_t id;
+} tbni_bvh_best;
+
+/* The records of a leaf against the ray. Which hit is kept depends only on
+ * the set of triangles tested, not their order: the least float t in range,
+ * then the least index. */
+static inline void tbni_bvh_leaf(const tbni_bvh_ray *ray, const tbni_bvh_triangle *tri, uint32_t count, float t_min,
+                                 tbni_bvh_best *best)
+{
+    uint32_t i;
+    for (i = 0; i < count; i++) {
+        const tbni_bvh_triangle *t = &tri[i];
+        float tt, b1, b2;
+        if (!tbni_bvh_triangle_hit(ray, (const float(*)[3])t->v, &tt, &b1, &b2))
+            continue;
+        if (!(tt >= t_min && tt <= best->t) || !isfinite(tt))
+            continue;
+        if (tt == best->t && t->id >= best->id)
+            continue;
+        if (!tbni_bvh_hit_in_triangle_box(ray, (const float(*)[3])t->v, tt))
+            continue;
+        best->t = tt;
+        best->id = t->id;
+        best->b1 = b1;
+        best->b2 = b2;
+    }
+}
+
+/* A child waiting to be visited, with its widened entry t. */
+typedef struct tbni_bvh_entry {
+    double near;
+    uint32_t ref, count;
+} tbni_bvh_entry;
+
+/* Pushes the children of mask (bit c: child c hit, entry near[c]) so that
+ * the nearest is popped first (ties: the lower child). Returns the new
+ * stack size. */
+static inline size_t tbni_bvh_push_children(const tbni_bvh_node *n, unsigned mask, const double near[4],
+                                            tbni_bvh_entry *stack, size_t sp)
+{
+    tbni_bvh_entry e[4];
+    unsigned c, m = 0, i;
+    for (c = 0; c < 4; c++) {
+        if (!((mask >> c) & 1u))
+            continue;
+        /* Insertion by near, after equal ones. */
+        i = m++;
+        while (i > 0 && e[i - 1].near > near[c]) {
+            e[i] = e[i - 1];
+            i--;
+        }
+        e[i].near = near[c];
+        e[i].ref = n->ref[c];
+        e[i].count = n->count[c];
+    }
+    while (m > 0)
+        stack[sp++] = e[--m];
+    return sp;
+}
 
 #endif /* TBN_BVH_INTERNAL_H */

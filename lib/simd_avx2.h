@@ -81,6 +81,7 @@ typedef __m256d vd;
 #define D_DIV _mm256_div_pd
 #define D_SQRT _mm256_sqrt_pd
 #define D_MAX _mm256_max_pd
+#define D_MIN _mm256_min_pd
 #define D_AND _mm256_and_pd
 #define D_OR _mm256_or_pd
 #define D_ANDNOT _mm256_andnot_pd

@@ -84,6 +84,7 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define D_DIV _mm_div_pd
 #define D_SQRT _mm_sqrt_pd
 #define D_MAX _mm_max_pd
+#define D_MIN _mm_min_pd
 #define D_AND _mm_and_pd
 #define D_OR _mm_or_pd
 #define D_ANDNOT _mm_andnot_pd

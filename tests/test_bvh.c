@@ -674,57 +674,89 @@ START_TEST(degenerate_huge_and_tiny)
 END_TEST
 
 /* The tree: every stored triangle once, every child's box inside its
- * parent's, every triangle inside its leaf's box, leaves of at most 8, the
- * depth within the bound; a mesh of equal triangles (no SAH split) and one
- * of a million-to-one size spread still build so. */
+ * node's, every triangle inside its leaf's box, leaves of at most 8, nodes
+ * of 2 to 4 children (the root may be one leaf), unused children last with
+ * the empty box, the depth within the bound; a mesh of equal triangles (no
+ * SAH split) and one of a million-to-one size spread still build so. */
 static void check_tree(const void *bvh, size_t finite_triangles)
 {
     tbni_bvh_view v;
     unsigned char *seen;
-    uint32_t stack[256], depth[256], sp = 0, i, max_depth = 0;
-    size_t stored = 0;
+    uint32_t stack[512], depth[512], sp = 0, i, max_depth = 0;
+    float plo[512][3], phi[512][3];
+    size_t stored = 0, nodes_seen = 0;
     ck_assert(tbni_bvh_view_of(bvh, &v));
     ck_assert_uint_eq(v.header.triangle_count, finite_triangles);
     if (finite_triangles == 0) {
         ck_assert_uint_eq(v.header.node_count, 0);
         return;
     }
-    ck_assert_uint_le(v.header.node_count, 2 * finite_triangles - 1);
+    ck_assert_uint_le(v.header.node_count, finite_triangles > 1 ? finite_triangles - 1 : 1);
     seen = (unsigned char *)calloc(v.header.mesh_triangles + 1, 1);
     stack[sp] = 0;
-    depth[sp++] = 0;
+    depth[sp] = 0;
+    for (i = 0; i < 3; i++) {
+        plo[sp][i] = -INFINITY;
+        phi[sp][i] = INFINITY;
+    }
+    sp++;
     while (sp > 0) {
-        uint32_t n = stack[--sp], dp = depth[sp];
-        const tbni_bvh_node *node = &v.nodes[n];
-        int k;
+        uint32_t n, dp, c, used = 0;
+        const tbni_bvh_node *node;
+        float lo[3], hi[3];
+        sp--;
+        n = stack[sp];
+        dp = depth[sp];
+        memcpy(lo, plo[sp], sizeof lo);
+        memcpy(hi, phi[sp], sizeof hi);
+        ck_assert_uint_lt(n, v.header.node_count);
+        node = &v.nodes[n];
+        nodes_seen++;
         max_depth = dp > max_depth ? dp : max_depth;
         ck_assert_uint_le(dp, TBNI_BVH_MAX_DEPTH);
-        if (node->count == 0) {
-            uint32_t c;
-            for (c = node->first; c < node->first + 2; c++) {
-                ck_assert_uint_lt(c, v.header.node_count);
-                for (k = 0; k < 3; k++)
-                    ck_assert(v.nodes[c].lo[k] >= node->lo[k] && v.nodes[c].hi[k] <= node->hi[k]);
-                ck_assert_uint_lt(sp, 256);
-                stack[sp] = c;
-                depth[sp++] = dp + 1;
+        for (c = 0; c < 4; c++) {
+            int k;
+            if (node->count[c] == TBNI_BVH_NONE) {
+                for (k = 0; k < 3; k++) {
+                    ck_assert(node->box[TBNI_BVH_BOX(0, k, c)] == FLT_MAX);
+                    ck_assert(node->box[TBNI_BVH_BOX(1, k, c)] == -FLT_MAX);
+                }
+                continue;
             }
-        } else {
-            ck_assert_uint_le(node->count, TBNI_BVH_MAX_LEAF);
-            for (i = node->first; i < node->first + node->count; i++) {
-                const tbni_bvh_triangle *t = &v.triangles[i];
-                int j;
-                ck_assert_uint_lt(t->id, v.header.mesh_triangles);
-                ck_assert_int_eq(seen[t->id], 0);
-                seen[t->id] = 1;
-                stored++;
-                for (j = 0; j < 3; j++)
-                    for (k = 0; k < 3; k++)
-                        ck_assert(t->v[j][k] >= node->lo[k] && t->v[j][k] <= node->hi[k]);
+            ck_assert_uint_eq(used, c); /* the used children first */
+            used++;
+            for (k = 0; k < 3; k++)
+                ck_assert(node->box[TBNI_BVH_BOX(0, k, c)] >= lo[k] && node->box[TBNI_BVH_BOX(1, k, c)] <= hi[k]);
+            if (node->count[c] == 0) {
+                ck_assert_uint_lt(sp, 512);
+                stack[sp] = node->ref[c];
+                depth[sp] = dp + 1;
+                for (k = 0; k < 3; k++) {
+                    plo[sp][k] = node->box[TBNI_BVH_BOX(0, k, c)];
+                    phi[sp][k] = node->box[TBNI_BVH_BOX(1, k, c)];
+                }
+                sp++;
+            } else {
+                ck_assert_uint_le(node->count[c], TBNI_BVH_MAX_LEAF);
+                ck_assert_uint_le((size_t)node->ref[c] + node->count[c], v.header.triangle_count);
+                for (i = node->ref[c]; i < node->ref[c] + node->count[c]; i++) {
+                    const tbni_bvh_triangle *t = &v.triangles[i];
+                    int j;
+                    ck_assert_uint_lt(t->id, v.header.mesh_triangles);
+                    ck_assert_int_eq(seen[t->id], 0);
+                    seen[t->id] = 1;
+                    stored++;
+                    for (j = 0; j < 3; j++)
+                        for (k = 0; k < 3; k++)
+                            ck_assert(t->v[j][k] >= node->box[TBNI_BVH_BOX(0, k, c)] &&
+                                      t->v[j][k] <= node->box[TBNI_BVH_BOX(1, k, c)]);
+                }
             }
         }
+        ck_assert(used >= 2 || (n == 0 && used == 1 && node->count[0] != 0));
     }
     ck_assert_uint_eq(stored, finite_triangles);
+    ck_assert_uint_eq(nodes_seen, v.header.node_count);
     ck_assert_uint_eq(max_depth, v.header.depth);
     free(seen);
 }
@@ -886,7 +918,7 @@ START_TEST(validation)
     m.indices = ix;
     m.index_count = 3;
     size = tbn_bvh_size(&m);
-    ck_assert_uint_eq(size, 64 + 63 + 32 + 40);
+    ck_assert_uint_eq(size, 64 + 63 + 128 + 40);
     g = guard_alloc(size);
     ASSERT_STATUS(tbn_bvh_build(NULL, g, size), TBN_E_NULL);
     ASSERT_STATUS(tbn_bvh_build(&m, NULL, size), TBN_E_NULL);
@@ -1034,6 +1066,90 @@ START_TEST(geometric_series_is_depth_bounded)
 }
 END_TEST
 
+/* Every level's node kernels give the scalar reference's answer, bit for
+ * bit: random soups at several scales (from subnormal to near FLT_MAX
+ * corners), rays with zero direction components, axis-aligned and
+ * grazing rays, and short, negative and infinite t ranges. */
+static void levels_agree_on(const void *bvh, const soup *s, uint64_t *rng, size_t rays, double scale)
+{
+    size_t r;
+    for (r = 0; r < rays; r++) {
+        float o[3], d[3], t_min = 0.0f, t_max = INFINITY;
+        int k, level;
+        tbn_hit ref, got;
+        int rr;
+        for (k = 0; k < 3; k++)
+            o[k] = (float)((test_rand_unit(rng) * 3.0 - 1.0) * scale);
+        if (r % 3 == 1 && s->ni > 0) {
+            size_t tri = (size_t)(test_rand_unit(rng) * (double)(s->ni / 3));
+            double b1 = test_rand_unit(rng), b2 = test_rand_unit(rng);
+            if (b1 + b2 > 1.0) {
+                b1 = 1.0 - b1;
+                b2 = 1.0 - b2;
+            }
+            for (k = 0; k < 3; k++) {
+                const float *p0 = s->p + 3 * s->ix[3 * tri], *p1 = s->p + 3 * s->ix[3 * tri + 1];
+                const float *p2 = s->p + 3 * s->ix[3 * tri + 2];
+                double target = (1.0 - b1 - b2) * p0[k] + b1 * p1[k] + b2 * p2[k];
+                d[k] = (float)(target - o[k]);
+            }
+        } else {
+            random_direction(rng, d);
+        }
+        if (r % 5 == 2)
+            d[r % 3] = 0.0f; /* a zero component */
+        if (r % 11 == 4) {
+            d[(r + 1) % 3] = 0.0f; /* along an axis */
+            d[r % 3] = 0.0f;
+            if (d[(r + 2) % 3] == 0.0f)
+                d[(r + 2) % 3] = 1.0f;
+        }
+        if (r % 7 == 3) {
+            t_min = (float)(test_rand_unit(rng) * scale);
+            t_max = t_min + (float)(test_rand_unit(rng) * scale);
+        } else if (r % 7 == 5) {
+            t_min = -INFINITY;
+        }
+        memset(&ref, 0, sizeof ref);
+        rr = tbni_bvh_raycast_at(TBNI_LEVEL_SCALAR, bvh, o, d, t_min, t_max, &ref);
+        for (level = 1; level <= (int)TBNI_LEVEL_BEST; level++) {
+            int rg;
+            if ((int)tbni_level_have((tbni_level)level) != level && level != (int)TBNI_LEVEL_BEST)
+                continue;
+            memset(&got, 0, sizeof got);
+            rg = tbni_bvh_raycast_at((tbni_level)level, bvh, o, d, t_min, t_max, &got);
+            ck_assert_msg(rg == rr, "level %d: ray (%.9g %.9g %.9g) + t (%.9g %.9g %.9g): %d, scalar %d", level,
+                          o[0], o[1], o[2], d[0], d[1], d[2], rg, rr);
+            if (rr == 1)
+                ck_assert_msg(memcmp(&got, &ref, sizeof got) == 0, "level %d: another hit than the scalar level's",
+                              level);
+        }
+    }
+}
+
+START_TEST(levels_agree)
+{
+    static const double scales[4] = { 1.0, 1e-40, 1e36, 1e-20 };
+    uint64_t rng = 0x1E7E1u + (uint64_t)_i;
+    soup s;
+    void *bvh;
+    size_t i, rays = test_rays() / 4;
+    random_soup(&s, 3000, 0.1, &rng);
+    for (i = 0; i < s.nv * 3; i++)
+        s.p[i] = (float)((double)s.p[i] * scales[_i]);
+    bvh = build(&s, NULL);
+    levels_agree_on(bvh, &s, &rng, rays, scales[_i]);
+    free(bvh);
+    soup_free(&s);
+    /* A closed mesh: rays through its shared edges and vertices. */
+    icosphere(&s, 4);
+    bvh = build(&s, NULL);
+    levels_agree_on(bvh, &s, &rng, rays / 4, 1.0);
+    free(bvh);
+    soup_free(&s);
+}
+END_TEST
+
 static Suite *bvh_suite(void)
 {
     Suite *s = suite_create("bvh");
@@ -1048,6 +1164,7 @@ static Suite *bvh_suite(void)
     tcase_add_test(core, faces_and_t_ranges);
     tcase_add_test(core, tree_is_well_formed);
     tcase_add_test(core, copies_and_layouts);
+    tcase_add_loop_test(core, levels_agree, 0, 4);
     tcase_add_test(limits, non_finite_rays_miss);
     tcase_add_test(limits, degenerate_huge_and_tiny);
     tcase_add_test(limits, empty_meshes);

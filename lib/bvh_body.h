@@ -1,0 +1,120 @@
+/*
+ * The BVH traversal kernel, written once over the SIMD vocabulary and
+ * instantiated by lib/bvh_sse2.c and lib/bvh_avx2.c. It is the reference's
+ * traversal (lib/bvh.c) with the four box tests of a node done together in
+ * double lanes (W / 2 of them): the same operations in the same order, so
+ * the same entry t and the same verdict for every child, hence the same
+ * visits and the same hit. Rays with a zero direction component take the
+ * reference's box test, whose slab rule for them needs a branch per axis.
+ * Never compiled alone.
+ */
+
+#define DW (W / 2)
+
+/* W / 2 floats at p (any alignment) widened to doubles. */
+KFN vd load_f_to_d(const float *p)
+{
+    float t[W];
+    memset(t, 0, sizeof t);
+    memcpy(t, p, DW * sizeof(float));
+    return F_TO_D_LO(F_LOADU(t));
+}
+
+typedef struct kray {
+    vd o[3], inv[3], margin, abs_mask;
+    unsigned near_off[3], far_off[3];
+} kray;
+
+/* Bit c: the ray meets child c's box at some t in [t_lo, t_hi]; near[c] its
+ * widened entry t (for the children hit). */
+KFN unsigned node_hits(const kray *r, const tbni_bvh_node *n, double t_lo, double t_hi, double near[4])
+{
+    const vd lo = D_SET1(t_lo), hi = D_SET1(t_hi);
+    unsigned mask = 0, h;
+    for (h = 0; h < 4; h += DW) {
+        vd x0 = D_MUL(D_SUB(load_f_to_d(n->box + r->near_off[0] + h), r->o[0]), r->inv[0]);
+        vd x1 = D_MUL(D_SUB(load_f_to_d(n->box + r->far_off[0] + h), r->o[0]), r->inv[0]);
+        vd y0 = D_MUL(D_SUB(load_f_to_d(n->box + r->near_off[1] + h), r->o[1]), r->inv[1]);
+        vd y1 = D_MUL(D_SUB(load_f_to_d(n->box + r->far_off[1] + h), r->o[1]), r->inv[1]);
+        vd z0 = D_MUL(D_SUB(load_f_to_d(n->box + r->near_off[2] + h), r->o[2]), r->inv[2]);
+        vd z1 = D_MUL(D_SUB(load_f_to_d(n->box + r->far_off[2] + h), r->o[2]), r->inv[2]);
+        /* max(a, b) is a > b ? a : b and min(a, b) a < b ? a : b, lane by
+         * lane, as the reference's comparisons. */
+        vd tn = D_MAX(z0, D_MAX(x0, y0));
+        vd tf = D_MIN(z1, D_MIN(x1, y1));
+        vd ok;
+        tn = D_SUB(tn, D_MUL(D_AND(tn, r->abs_mask), r->margin));
+        tf = D_ADD(tf, D_MUL(D_AND(tf, r->abs_mask), r->margin));
+        ok = D_AND(D_AND(D_CMPLE(tn, tf), D_CMPGE(tf, lo)), D_CMPLE(tn, hi));
+        D_STOREU(near + h, tn);
+        mask |= (unsigned)D_MOVEMASK(ok) << h;
+    }
+    return mask;
+}
+
+KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *hit)
+{
+    const tbni_bvh_view *view = q->view;
+    tbni_bvh_ray ray;
+    tbni_bvh_entry stack[TBNI_BVH_STACK];
+    tbni_bvh_best best;
+    kray kr;
+    size_t sp = 0;
+    uint32_t node = 0;
+    unsigned k;
+    uint64_t abs_bits = 0x7FFFFFFFFFFFFFFFull;
+    double abs_mask;
+
+    tbni_bvh_ray_init(q->origin, q->direction, &ray);
+    memcpy(&abs_mask, &abs_bits, sizeof abs_mask);
+    for (k = 0; k < 3; k++) {
+        unsigned neg = ray.inv[k] < 0.0 ? 1u : 0u;
+        kr.o[k] = D_SET1(ray.o[k]);
+        kr.inv[k] = D_SET1(ray.inv[k]);
+        kr.near_off[k] = TBNI_BVH_BOX(neg, k, 0u);
+        kr.far_off[k] = TBNI_BVH_BOX(1u - neg, k, 0u);
+    }
+    kr.margin = D_SET1(TBNI_BVH_BOX_MARGIN);
+    kr.abs_mask = D_SET1(abs_mask);
+    best.t = q->t_max;
+    best.id = UINT32_MAX;
+    best.b1 = best.b2 = 0.0f;
+    for (;;) {
+        const tbni_bvh_node *n = &view->nodes[node];
+        double near[4];
+        unsigned c, mask = 0;
+        if (ray.zero_axes == 0) {
+            mask = node_hits(&kr, n, (double)q->t_min, (double)best.t, near);
+        } else {
+            for (c = 0; c < 4; c++)
+                if (tbni_bvh_child_hit_slow(&ray, n, c, (double)q->t_min, (double)best.t, &near[c]))
+                    mask |= 1u << c;
+        }
+        if (sp + 4 > TBNI_BVH_STACK)
+            return 0; /* not a tree tbn_bvh_build made */
+        sp = tbni_bvh_push_children(n, mask, near, stack, sp);
+        for (;;) {
+            tbni_bvh_entry e;
+            if (sp == 0)
+                goto done;
+            e = stack[--sp];
+            if (!(e.near <= (double)best.t))
+                continue;
+            if (e.count == 0) {
+                node = e.ref;
+                break;
+            }
+            tbni_bvh_leaf(&ray, &view->triangles[e.ref], e.count, q->t_min, &best);
+        }
+    }
+done:
+    if (best.id == UINT32_MAX)
+        return 0;
+    hit->triangle = best.id;
+    hit->t = best.t;
+    hit->b1 = best.b1;
+    hit->b2 = best.b2;
+    return 1;
+}
+
+#undef DW
