@@ -80,13 +80,18 @@ bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view)
 
 /* ---- Build ---- */
 
-/* A triangle while the tree is built: its box, its index in the mesh, and
- * the bin of the last binning (read back by the partition). The corners are
+/* A triangle while the tree is built: its box (each corner with a fourth
+ * lane, so that a box is two 4-float loads), its index in the mesh, and the
+ * bin of the last binning (read back by the partition). The corners are
  * copied into the records once the order is final. */
 typedef struct bref {
-    float lo[3], hi[3];
-    uint32_t id, bin;
+    float lo[3];
+    uint32_t id;
+    float hi[3];
+    uint32_t bin;
 } bref;
+
+_Static_assert(sizeof(bref) == 32 && offsetof(bref, hi) == 16, "bref layout");
 
 /* Records [begin, end), their box and the bounds of their centroids. */
 typedef struct range {
@@ -94,6 +99,66 @@ typedef struct range {
     float lo[3], hi[3];
     float clo[3], chi[3];
 } range;
+
+/* Four floats, for the boxes of the build; lane 3 is ignored. min(a, b) is
+ * a < b ? a : b and max(a, b) a > b ? a : b, lane by lane, on every path,
+ * so the boxes (and the tree) are the same bytes with or without SSE2. */
+#if defined(TBNI_SSE2)
+#include <emmintrin.h>
+typedef __m128 b4;
+static inline b4 b4_load(const float *p) { return _mm_loadu_ps(p); }
+static inline void b4_store(float *p, b4 a) { _mm_storeu_ps(p, a); }
+static inline b4 b4_set1(float x) { return _mm_set1_ps(x); }
+static inline b4 b4_min(b4 a, b4 b) { return _mm_min_ps(a, b); }
+static inline b4 b4_max(b4 a, b4 b) { return _mm_max_ps(a, b); }
+/* 0.5 lo + 0.5 hi with lane 3 zero (it holds an index or a bin, which must
+ * not reach the arithmetic as a float). */
+static inline b4 b4_centroid(b4 lo, b4 hi)
+{
+    const b4 mask = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)), half = _mm_set1_ps(0.5f);
+    return _mm_add_ps(_mm_mul_ps(half, _mm_and_ps(lo, mask)), _mm_mul_ps(half, _mm_and_ps(hi, mask)));
+}
+#else
+typedef struct b4 {
+    float v[4];
+} b4;
+static inline b4 b4_load(const float *p)
+{
+    b4 r;
+    memcpy(r.v, p, sizeof r.v);
+    return r;
+}
+static inline void b4_store(float *p, b4 a) { memcpy(p, a.v, sizeof a.v); }
+static inline b4 b4_set1(float x)
+{
+    b4 r;
+    r.v[0] = r.v[1] = r.v[2] = r.v[3] = x;
+    return r;
+}
+static inline b4 b4_min(b4 a, b4 b)
+{
+    int k;
+    for (k = 0; k < 4; k++)
+        a.v[k] = a.v[k] < b.v[k] ? a.v[k] : b.v[k];
+    return a;
+}
+static inline b4 b4_max(b4 a, b4 b)
+{
+    int k;
+    for (k = 0; k < 4; k++)
+        a.v[k] = a.v[k] > b.v[k] ? a.v[k] : b.v[k];
+    return a;
+}
+static inline b4 b4_centroid(b4 lo, b4 hi)
+{
+    b4 r;
+    int k;
+    for (k = 0; k < 3; k++)
+        r.v[k] = 0.5f * lo.v[k] + 0.5f * hi.v[k];
+    r.v[3] = 0.0f;
+    return r;
+}
+#endif
 
 /* Centroids in float, as halves summed: no overflow for any finite box. */
 static inline float centroid(const bref *t, unsigned k)
@@ -131,33 +196,35 @@ static double half_area(const float lo[3], const float hi[3])
 /* Boxes and centroid bounds of records [r->begin, r->end). */
 static void range_bounds(const bref *tri, range *r)
 {
+    b4 lo = b4_set1(FLT_MAX), hi = b4_set1(-FLT_MAX), clo = lo, chi = hi;
+    float t[4];
     uint32_t i;
-    unsigned k;
-    box_empty(r->lo, r->hi);
-    box_empty(r->clo, r->chi);
     for (i = r->begin; i < r->end; i++) {
-        float c[3];
-        box_grow(r->lo, r->hi, tri[i].lo, tri[i].hi);
-        for (k = 0; k < 3; k++)
-            c[k] = centroid(&tri[i], k);
-        box_grow(r->clo, r->chi, c, c);
+        b4 blo = b4_load(tri[i].lo), bhi = b4_load(tri[i].hi), c = b4_centroid(blo, bhi);
+        lo = b4_min(blo, lo);
+        hi = b4_max(bhi, hi);
+        clo = b4_min(c, clo);
+        chi = b4_max(c, chi);
     }
+    b4_store(t, lo);
+    memcpy(r->lo, t, sizeof r->lo);
+    b4_store(t, hi);
+    memcpy(r->hi, t, sizeof r->hi);
+    b4_store(t, clo);
+    memcpy(r->clo, t, sizeof r->clo);
+    b4_store(t, chi);
+    memcpy(r->chi, t, sizeof r->chi);
 }
-
-typedef struct bin {
-    float lo[3], hi[3];
-    float clo[3], chi[3];
-    uint32_t count;
-} bin;
 
 /* Splits r by binned SAH along its longest centroid axis, partitioning its
  * records in place: 1 with the halves, 0 when SAH keeps r a leaf, -1 when
  * binning cannot split it. */
 static int sah_split(bref *tri, const range *r, range half[2])
 {
-    bin bins[TBNI_BVH_BINS];
+    b4 blo[TBNI_BVH_BINS], bhi[TBNI_BVH_BINS], bclo[TBNI_BVH_BINS], bchi[TBNI_BVH_BINS];
+    float lo[TBNI_BVH_BINS][4], hi[TBNI_BVH_BINS][4];
     double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, leaf_cost, area;
-    uint32_t right_count[TBNI_BVH_BINS], count = r->end - r->begin, i, j, left_n, right_n;
+    uint32_t count_of[TBNI_BVH_BINS], right_count[TBNI_BVH_BINS], count = r->end - r->begin, i, j, left_n, right_n;
     float rlo[3], rhi[3], llo[3], lhi[3], cmin, scale, last;
     unsigned best = 0, k, axis = 0, nb, s;
     for (k = 0; k < 3; k++)
@@ -175,23 +242,27 @@ static int sah_split(bref *tri, const range *r, range half[2])
     scale = (float)((double)nb / extent);
     last = (float)(nb - 1);
     for (k = 0; k < nb; k++) {
-        box_empty(bins[k].lo, bins[k].hi);
-        box_empty(bins[k].clo, bins[k].chi);
-        bins[k].count = 0;
+        blo[k] = bclo[k] = b4_set1(FLT_MAX);
+        bhi[k] = bchi[k] = b4_set1(-FLT_MAX);
+        count_of[k] = 0;
     }
     for (i = r->begin; i < r->end; i++) {
         bref *t = &tri[i];
-        float c[3], x;
-        bin *bn;
-        for (k = 0; k < 3; k++)
-            c[k] = centroid(t, k);
-        x = (c[axis] - cmin) * scale;
+        b4 tlo = b4_load(t->lo), thi = b4_load(t->hi), c = b4_centroid(tlo, thi);
+        float x = (centroid(t, axis) - cmin) * scale;
+        unsigned b;
         x = x < last ? x : last;
-        t->bin = x > 0.0f ? (uint32_t)x : 0u;
-        bn = &bins[t->bin];
-        bn->count++;
-        box_grow(bn->lo, bn->hi, t->lo, t->hi);
-        box_grow(bn->clo, bn->chi, c, c);
+        b = x > 0.0f ? (unsigned)x : 0u;
+        t->bin = b;
+        count_of[b]++;
+        blo[b] = b4_min(tlo, blo[b]);
+        bhi[b] = b4_max(thi, bhi[b]);
+        bclo[b] = b4_min(c, bclo[b]);
+        bchi[b] = b4_max(c, bchi[b]);
+    }
+    for (k = 0; k < nb; k++) {
+        b4_store(lo[k], blo[k]);
+        b4_store(hi[k], bhi[k]);
     }
     /* right_count[k], right_area[k]: bins k + 1 and above. */
     box_empty(rlo, rhi);
@@ -199,8 +270,8 @@ static int sah_split(bref *tri, const range *r, range half[2])
     right_count[nb - 1] = 0;
     right_area[nb - 1] = 0.0;
     for (k = nb - 1; k > 0; k--) {
-        box_grow(rlo, rhi, bins[k].lo, bins[k].hi);
-        right_n += bins[k].count;
+        box_grow(rlo, rhi, lo[k], hi[k]);
+        right_n += count_of[k];
         right_count[k - 1] = right_n;
         right_area[k - 1] = half_area(rlo, rhi);
     }
@@ -208,8 +279,8 @@ static int sah_split(bref *tri, const range *r, range half[2])
     left_n = 0;
     for (k = 0; k + 1 < nb; k++) {
         double cost;
-        box_grow(llo, lhi, bins[k].lo, bins[k].hi);
-        left_n += bins[k].count;
+        box_grow(llo, lhi, lo[k], hi[k]);
+        left_n += count_of[k];
         if (left_n == 0 || right_count[k] == 0)
             continue;
         cost = half_area(llo, lhi) * (double)left_n + right_area[k] * (double)right_count[k];
@@ -243,21 +314,31 @@ static int sah_split(bref *tri, const range *r, range half[2])
         i++;
         j--;
     }
-    for (s = 0; s < 2; s++) {
-        box_empty(half[s].lo, half[s].hi);
-        box_empty(half[s].clo, half[s].chi);
-        half[s].depth = r->depth + 1;
-    }
     half[0].begin = r->begin;
     half[0].end = i;
     half[1].begin = i;
     half[1].end = r->end;
-    for (k = 0; k < nb; k++) {
-        s = k <= best ? 0u : 1u;
-        if (bins[k].count == 0)
-            continue;
-        box_grow(half[s].lo, half[s].hi, bins[k].lo, bins[k].hi);
-        box_grow(half[s].clo, half[s].chi, bins[k].clo, bins[k].chi);
+    for (s = 0; s < 2; s++) {
+        b4 hlo = b4_set1(FLT_MAX), hhi = b4_set1(-FLT_MAX), hclo = hlo, hchi = hhi;
+        float t[4];
+        unsigned k0 = s == 0 ? 0u : best + 1, k1 = s == 0 ? best + 1 : nb;
+        for (k = k0; k < k1; k++) {
+            if (count_of[k] == 0)
+                continue;
+            hlo = b4_min(blo[k], hlo);
+            hhi = b4_max(bhi[k], hhi);
+            hclo = b4_min(bclo[k], hclo);
+            hchi = b4_max(bchi[k], hchi);
+        }
+        b4_store(t, hlo);
+        memcpy(half[s].lo, t, sizeof half[s].lo);
+        b4_store(t, hhi);
+        memcpy(half[s].hi, t, sizeof half[s].hi);
+        b4_store(t, hclo);
+        memcpy(half[s].clo, t, sizeof half[s].clo);
+        b4_store(t, hchi);
+        memcpy(half[s].chi, t, sizeof half[s].chi);
+        half[s].depth = r->depth + 1;
     }
     return 1;
 }
