@@ -23,6 +23,9 @@
 #include "bvh_internal.h"
 
 #include <float.h>
+#define TBNI_BVH_NODE_COST 1.0
+
+
 
 /* ---- Layout ---- */
 
@@ -294,7 +297,7 @@ static int sah_split(bref *tri, const range *r, range half[2])
     /* Costs relative to one triangle test, a node visit costing as much. */
     area = half_area(r->lo, r->hi);
     leaf_cost = area * (double)count;
-    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= area + best_cost)
+    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= TBNI_BVH_NODE_COST * area + best_cost)
         return 0;
     /* Bins <= best to the left, from both ends. */
     i = r->begin;
@@ -586,7 +589,7 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
 {
     const tbni_bvh_view *view = q->view;
     tbni_bvh_ray ray;
-    tbni_bvh_entry stack[TBNI_BVH_STACK];
+    tbni_bvh_stack stack;
     tbni_bvh_best best;
     size_t sp = 0;
     uint32_t node = 0;
@@ -606,20 +609,26 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
                 mask |= 1u << c;
         if (sp + TBNI_BVH_WIDTH > TBNI_BVH_STACK)
             return 0; /* not a tree tbn_bvh_build made */
-        sp = tbni_bvh_push_children(n, mask, near, stack, sp);
-        /* Pop the next node still in range; leaves on the way are tested. */
+        if (mask) {
+            c = tbni_bvh_order(n, mask, near, &stack, &sp);
+            if (n->count[c] == 0) {
+                node = n->ref[c];
+                continue;
+            }
+            tbni_bvh_leaf(&ray, &view->triangles[n->ref[c]], n->count[c], q->t_min, &best);
+        }
+        /* Pop the next child still in range; leaves on the way are tested. */
         for (;;) {
-            tbni_bvh_entry e;
             if (sp == 0)
                 goto done;
-            e = stack[--sp];
-            if (!(e.near <= (double)best.t))
+            sp--;
+            if (!(stack.near[sp] <= (double)best.t))
                 continue;
-            if (e.count == 0) {
-                node = e.ref;
+            if (stack.count[sp] == 0) {
+                node = stack.ref[sp];
                 break;
             }
-            tbni_bvh_leaf(&ray, &view->triangles[e.ref], e.count, q->t_min, &best);
+            tbni_bvh_leaf(&ray, &view->triangles[stack.ref[sp]], stack.count[sp], q->t_min, &best);
         }
     }
 done:

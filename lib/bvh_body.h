@@ -56,7 +56,7 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
 {
     const tbni_bvh_view *view = q->view;
     tbni_bvh_ray ray;
-    tbni_bvh_entry stack[TBNI_BVH_STACK];
+    tbni_bvh_stack stack;
     tbni_bvh_best best;
     kray kr;
     size_t sp = 0;
@@ -92,19 +92,25 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
         }
         if (sp + 4 > TBNI_BVH_STACK)
             return 0; /* not a tree tbn_bvh_build made */
-        sp = tbni_bvh_push_children(n, mask, near, stack, sp);
+        if (mask) {
+            c = tbni_bvh_order(n, mask, near, &stack, &sp);
+            if (n->count[c] == 0) {
+                node = n->ref[c];
+                continue;
+            }
+            tbni_bvh_leaf(&ray, &view->triangles[n->ref[c]], n->count[c], q->t_min, &best);
+        }
         for (;;) {
-            tbni_bvh_entry e;
             if (sp == 0)
                 goto done;
-            e = stack[--sp];
-            if (!(e.near <= (double)best.t))
+            sp--;
+            if (!(stack.near[sp] <= (double)best.t))
                 continue;
-            if (e.count == 0) {
-                node = e.ref;
+            if (stack.count[sp] == 0) {
+                node = stack.ref[sp];
                 break;
             }
-            tbni_bvh_leaf(&ray, &view->triangles[e.ref], e.count, q->t_min, &best);
+            tbni_bvh_leaf(&ray, &view->triangles[stack.ref[sp]], stack.count[sp], q->t_min, &best);
         }
     }
 done:

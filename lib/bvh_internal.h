@@ -162,7 +162,7 @@ static inline void tbni_bvh_ray_init(const float origin[3], const float directio
  * and of the triangle test's t, and above the float rounding of t. */
 #define TBNI_BVH_BOX_MARGIN (1.0 / 1048576.0)
 
-static inline int tbni_bvh_triangle_hit(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1,
+static TBNI_ALWAYS_INLINE int tbni_bvh_triangle_hit(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1,
                                         float *b2)
 {
     const int kx = ray->kx, ky = ray->ky, kz = ray->kz;
@@ -277,7 +277,7 @@ typedef struct tbni_bvh_best {
 /* The records of a leaf against the ray. Which hit is kept depends only on
  * the set of triangles tested, not their order: the least float t in range,
  * then the least index. */
-static inline void tbni_bvh_leaf(const tbni_bvh_ray *ray, const tbni_bvh_triangle *tri, uint32_t count, float t_min,
+static TBNI_ALWAYS_INLINE void tbni_bvh_leaf(const tbni_bvh_ray *ray, const tbni_bvh_triangle *tri, uint32_t count, float t_min,
                                  tbni_bvh_best *best)
 {
     uint32_t i;
@@ -299,36 +299,39 @@ static inline void tbni_bvh_leaf(const tbni_bvh_ray *ray, const tbni_bvh_triangl
     }
 }
 
-/* A child waiting to be visited, with its widened entry t. */
-typedef struct tbni_bvh_entry {
-    double near;
-    uint32_t ref, count;
-} tbni_bvh_entry;
+/* The children waiting to be visited, with their widened entry t; one
+ * array per field, so that each is written and read at its own width. */
+typedef struct tbni_bvh_stack {
+    double near[TBNI_BVH_STACK];
+    uint32_t ref[TBNI_BVH_STACK], count[TBNI_BVH_STACK];
+} tbni_bvh_stack;
 
-/* Pushes the children of mask (bit c: child c hit, entry near[c]) so that
- * the nearest is popped first (ties: the lower child). Returns the new
- * stack size. */
-static inline size_t tbni_bvh_push_children(const tbni_bvh_node *n, unsigned mask, const double near[4],
-                                            tbni_bvh_entry *stack, size_t sp)
+/* Orders the children of mask (bit c: child c hit, entry near[c]; not
+ * empty) by near, ties to the lower child, pushes all but the nearest so
+ * that the nearer are popped first, and returns the nearest. */
+static inline unsigned tbni_bvh_order(const tbni_bvh_node *n, unsigned mask, const double near[4], tbni_bvh_stack *s,
+                                      size_t *sp)
 {
-    tbni_bvh_entry e[4];
-    unsigned c, m = 0, i;
+    unsigned idx[4], m = 0, c, i;
+    if ((mask & (mask - 1u)) == 0)
+        return mask & 1u ? 0u : mask & 2u ? 1u : mask & 4u ? 2u : 3u;
     for (c = 0; c < 4; c++) {
         if (!((mask >> c) & 1u))
             continue;
-        /* Insertion by near, after equal ones. */
         i = m++;
-        while (i > 0 && e[i - 1].near > near[c]) {
-            e[i] = e[i - 1];
+        while (i > 0 && near[idx[i - 1]] > near[c]) {
+            idx[i] = idx[i - 1];
             i--;
         }
-        e[i].near = near[c];
-        e[i].ref = n->ref[c];
-        e[i].count = n->count[c];
+        idx[i] = c;
     }
-    while (m > 0)
-        stack[sp++] = e[--m];
-    return sp;
+    for (i = m; i-- > 1;) {
+        s->near[*sp] = near[idx[i]];
+        s->ref[*sp] = n->ref[idx[i]];
+        s->count[*sp] = n->count[idx[i]];
+        (*sp)++;
+    }
+    return idx[0];
 }
 
 #endif /* TBN_BVH_INTERNAL_H */
