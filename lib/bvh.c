@@ -49,7 +49,8 @@ static size_t bvh_size_for(size_t triangles)
     size = TBNI_BVH_HEADER + 63;
     if (!tbni_size_mul(max_nodes_for(triangles), sizeof(tbni_bvh_node), &part) || !tbni_size_add(size, part, &size))
         return 0;
-    if (!tbni_size_mul(triangles, sizeof(tbni_bvh_triangle), &part) || !tbni_size_add(size, part, &size))
+    if (!tbni_size_mul(triangles, TBNI_BVH_RECORD, &part) || !tbni_size_add(size, part, &size) ||
+        !tbni_size_add(size, TBNI_BVH_TAIL, &size))
         return 0;
     return size;
 }
@@ -76,8 +77,7 @@ bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view)
     if ((uintptr_t)data % _Alignof(tbni_bvh_node) != 0)
         return false;
     view->nodes = (const tbni_bvh_node *)(const void *)data;
-    view->triangles = (const tbni_bvh_triangle *)(const void *)(data + (size_t)view->header.node_count *
-                                                                    sizeof(tbni_bvh_node));
+    view->records = (const float *)(const void *)(data + (size_t)view->header.node_count * sizeof(tbni_bvh_node));
     return true;
 }
 
@@ -385,6 +385,10 @@ typedef struct pending {
 
 _Static_assert(sizeof(pending) <= sizeof(tbni_bvh_node), "pending fits in a node");
 
+/* Marks the first triangle of a leaf (with its count) once no binning
+ * will read the bin again. */
+#define LEAF_START 0x80000000u
+
 typedef struct build_item {
     uint32_t node, depth;
 } build_item;
@@ -437,6 +441,7 @@ static void fill_node(bref *tri, tbni_bvh_node *nodes, uint32_t node, const rang
         } else if (e[c].leaf) {
             n.ref[c] = e[c].r.begin;
             n.count[c] = e[c].r.end - e[c].r.begin;
+            tri[e[c].r.begin].bin = LEAF_START | n.count[c];
         } else {
             pending p;
             uint32_t child = (uint32_t)(*node_count)++;
@@ -531,6 +536,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
                 r.count[c] = c == 0 ? (uint32_t)kept : TBNI_BVH_NONE;
             }
             memcpy(&nodes[0], &r, sizeof r);
+            tri[0].bin = LEAF_START | (uint32_t)kept;
         }
     }
     while (sp > 0) {
@@ -541,23 +547,36 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
             depth = it.depth;
         fill_node(tri, nodes, it.node, p.half, &node_count, stack, &sp, it.depth);
     }
-    /* The records, in leaf order, from the last down: record i (40 bytes at
-     * 40 i) covers only boxes at and after i, already read. Then they move
-     * to follow the nodes actually made. */
+    /* The records, leaf by leaf from the last down: the leaf of triangles
+     * [f, e) takes bytes [40 f, 40 e), which hold only boxes of index f and
+     * above (32 bytes each), read before it is written or of leaves already
+     * written. Then they move to follow the nodes actually made. */
     {
         unsigned char *records = (unsigned char *)(void *)tri;
-        for (i = kept; i-- > 0;) {
-            tbni_bvh_triangle t;
-            int j;
-            memset(&t, 0, sizeof t);
-            t.id = tri[i].id;
-            for (j = 0; j < 3; j++)
-                tbni_load3(m.positions, m.positions_stride, tbni_corner_vertex(&m, 3 * (size_t)t.id + (size_t)j),
-                           t.v[j]);
-            memcpy(records + i * sizeof t, &t, sizeof t);
+        size_t e = kept;
+        while (e > 0) {
+            uint32_t ids[TBNI_BVH_MAX_LEAF], c, j, q;
+            float blk[10 * TBNI_BVH_MAX_LEAF];
+            size_t f = e - 1;
+            while (!(tri[f].bin & LEAF_START))
+                f--;
+            c = (uint32_t)(e - f);
+            for (j = 0; j < c; j++)
+                ids[j] = tri[f + j].id;
+            for (j = 0; j < c; j++) {
+                float v[3][3];
+                for (q = 0; q < 3; q++)
+                    tbni_load3(m.positions, m.positions_stride, tbni_corner_vertex(&m, 3 * (size_t)ids[j] + q), v[q]);
+                for (q = 0; q < 9; q++)
+                    blk[q * c + j] = v[q / 3][q % 3];
+            }
+            memcpy(blk + 9 * c, ids, c * sizeof ids[0]);
+            memcpy(records + f * TBNI_BVH_RECORD, blk, c * TBNI_BVH_RECORD);
+            e = f;
         }
         if (node_count < max_nodes && kept > 0)
-            memmove(data + node_count * sizeof(tbni_bvh_node), records, kept * sizeof(tbni_bvh_triangle));
+            memmove(data + node_count * sizeof(tbni_bvh_node), records, kept * TBNI_BVH_RECORD);
+        memset(data + node_count * sizeof(tbni_bvh_node) + kept * TBNI_BVH_RECORD, 0, TBNI_BVH_TAIL);
     }
 
     memset(&h, 0, sizeof h);
@@ -615,7 +634,7 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
                 node = n->ref[c];
                 continue;
             }
-            tbni_bvh_leaf(&ray, &view->triangles[n->ref[c]], n->count[c], q->t_min, &best);
+            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)n->ref[c], n->count[c], q->t_min, &best);
         }
         /* Pop the next child still in range; leaves on the way are tested. */
         for (;;) {
@@ -628,7 +647,7 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
                 node = stack.ref[sp];
                 break;
             }
-            tbni_bvh_leaf(&ray, &view->triangles[stack.ref[sp]], stack.count[sp], q->t_min, &best);
+            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)stack.ref[sp], stack.count[sp], q->t_min, &best);
         }
     }
 done:

@@ -98,7 +98,7 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
                 node = n->ref[c];
                 continue;
             }
-            tbni_bvh_leaf(&ray, &view->triangles[n->ref[c]], n->count[c], q->t_min, &best);
+            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)n->ref[c], n->count[c], q->t_min, &best);
         }
         for (;;) {
             if (sp == 0)
@@ -110,7 +110,7 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
                 node = stack.ref[sp];
                 break;
             }
-            tbni_bvh_leaf(&ray, &view->triangles[stack.ref[sp]], stack.count[sp], q->t_min, &best);
+            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)stack.ref[sp], stack.count[sp], q->t_min, &best);
         }
     }
 done:

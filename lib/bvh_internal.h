@@ -12,9 +12,14 @@
  *     holds the boxes of up to 4 children side by side (structure of arrays,
  *     so that one vector operation does an axis of all four) and what each
  *     child is: an inner node, a leaf's range of records, or nothing;
- *   - triangle_count triangle records of 40 bytes, in leaf order: the three
- *     corners as stored in the mesh (floats, bit for bit) and the triangle's
- *     index in the mesh.
+ *   - the triangles, 40 bytes each, leaf by leaf: the leaf whose first
+ *     triangle is i (of count) takes bytes [40 i, 40 (i + count)) of the
+ *     records, laid out by field: row q = 3 corner + axis (9 rows) holds that
+ *     coordinate of the leaf's triangles, count floats as stored in the mesh
+ *     (bit for bit), then a row of their indices in the mesh; so that a
+ *     vector load takes one coordinate of several triangles;
+ *   - TBNI_BVH_TAIL bytes of zeros, so that such a load may run past the
+ *     last leaf.
  * Triangles with a NaN or Inf coordinate are not stored (no ray hits them),
  * so triangle_count may be less than the mesh's.
  */
@@ -71,16 +76,15 @@ typedef struct tbni_bvh_node {
 
 _Static_assert(sizeof(tbni_bvh_node) == 128, "tbni_bvh_node layout");
 
-typedef struct tbni_bvh_triangle {
-    float v[3][3];
-    uint32_t id;
-} tbni_bvh_triangle;
+/* Bytes a triangle takes in the records. */
+#define TBNI_BVH_RECORD 40u
+#define TBNI_BVH_TAIL 16u
 
 /* A checked view of a built BVH; false when bvh holds none. */
 typedef struct tbni_bvh_view {
     tbni_bvh_header header;
     const tbni_bvh_node *nodes;
-    const tbni_bvh_triangle *triangles;
+    const float *records;     /* the leaf of first triangle i at records + 10 i */
 } tbni_bvh_view;
 
 bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view);
@@ -274,29 +278,44 @@ typedef struct tbni_bvh_best {
     uint32_t id;
 } tbni_bvh_best;
 
-/* The records of a leaf against the ray. Which hit is kept depends only on
- * the set of triangles tested, not their order: the least float t in range,
- * then the least index. */
-static TBNI_ALWAYS_INLINE void tbni_bvh_leaf(const tbni_bvh_ray *ray, const tbni_bvh_triangle *tri, uint32_t count, float t_min,
+/* Triangle i of the leaf at blk (of count): corners and index. */
+static inline void tbni_bvh_record(const float *blk, uint32_t count, uint32_t i, float v[3][3], uint32_t *id)
+{
+    unsigned q;
+    for (q = 0; q < 9; q++)
+        v[q / 3][q % 3] = blk[q * count + i];
+    memcpy(id, blk + 9 * count + i, sizeof *id);
+}
+
+/* One triangle against the ray. Which hit is kept depends only on the set
+ * of triangles tried, not their order: the least float t in range, then the
+ * least index. */
+static TBNI_ALWAYS_INLINE void tbni_bvh_try(const tbni_bvh_ray *ray, const float *blk, uint32_t count, uint32_t i,
+                                            float t_min, tbni_bvh_best *best)
+{
+    float v[3][3], tt, b1, b2;
+    uint32_t id;
+    tbni_bvh_record(blk, count, i, v, &id);
+    if (!tbni_bvh_triangle_hit(ray, (const float(*)[3])v, &tt, &b1, &b2))
+        return;
+    if (!(tt >= t_min && tt <= best->t) || !isfinite(tt))
+        return;
+    if (tt == best->t && id >= best->id)
+        return;
+    if (!tbni_bvh_hit_in_triangle_box(ray, (const float(*)[3])v, tt))
+        return;
+    best->t = tt;
+    best->id = id;
+    best->b1 = b1;
+    best->b2 = b2;
+}
+
+static inline void tbni_bvh_leaf(const tbni_bvh_ray *ray, const float *blk, uint32_t count, float t_min,
                                  tbni_bvh_best *best)
 {
     uint32_t i;
-    for (i = 0; i < count; i++) {
-        const tbni_bvh_triangle *t = &tri[i];
-        float tt, b1, b2;
-        if (!tbni_bvh_triangle_hit(ray, (const float(*)[3])t->v, &tt, &b1, &b2))
-            continue;
-        if (!(tt >= t_min && tt <= best->t) || !isfinite(tt))
-            continue;
-        if (tt == best->t && t->id >= best->id)
-            continue;
-        if (!tbni_bvh_hit_in_triangle_box(ray, (const float(*)[3])t->v, tt))
-            continue;
-        best->t = tt;
-        best->id = t->id;
-        best->b1 = b1;
-        best->b2 = b2;
-    }
+    for (i = 0; i < count; i++)
+        tbni_bvh_try(ray, blk, count, i, t_min, best);
 }
 
 /* The children waiting to be visited, with their widened entry t; one

@@ -739,17 +739,20 @@ static void check_tree(const void *bvh, size_t finite_triangles)
             } else {
                 ck_assert_uint_le(node->count[c], TBNI_BVH_MAX_LEAF);
                 ck_assert_uint_le((size_t)node->ref[c] + node->count[c], v.header.triangle_count);
-                for (i = node->ref[c]; i < node->ref[c] + node->count[c]; i++) {
-                    const tbni_bvh_triangle *t = &v.triangles[i];
+                for (i = 0; i < node->count[c]; i++) {
+                    const float *blk = v.records + 10 * (size_t)node->ref[c];
+                    float tv[3][3];
+                    uint32_t id;
                     int j;
-                    ck_assert_uint_lt(t->id, v.header.mesh_triangles);
-                    ck_assert_int_eq(seen[t->id], 0);
-                    seen[t->id] = 1;
+                    tbni_bvh_record(blk, node->count[c], i, tv, &id);
+                    ck_assert_uint_lt(id, v.header.mesh_triangles);
+                    ck_assert_int_eq(seen[id], 0);
+                    seen[id] = 1;
                     stored++;
                     for (j = 0; j < 3; j++)
                         for (k = 0; k < 3; k++)
-                            ck_assert(t->v[j][k] >= node->box[TBNI_BVH_BOX(0, k, c)] &&
-                                      t->v[j][k] <= node->box[TBNI_BVH_BOX(1, k, c)]);
+                            ck_assert(tv[j][k] >= node->box[TBNI_BVH_BOX(0, k, c)] &&
+                                      tv[j][k] <= node->box[TBNI_BVH_BOX(1, k, c)]);
                 }
             }
         }
@@ -831,7 +834,7 @@ START_TEST(copies_and_layouts)
         ck_assert(tbni_bvh_view_of(bvh, &va) && tbni_bvh_view_of(bvh2, &vb));
         ck_assert_uint_eq(va.header.node_count, vb.header.node_count);
         ck_assert_int_eq(memcmp(va.nodes, vb.nodes, va.header.node_count * sizeof(tbni_bvh_node)), 0);
-        ck_assert_int_eq(memcmp(va.triangles, vb.triangles, va.header.triangle_count * sizeof(tbni_bvh_triangle)), 0);
+        ck_assert_int_eq(memcmp(va.records, vb.records, va.header.triangle_count * TBNI_BVH_RECORD), 0);
     }
     copy = (unsigned char *)malloc(size + 16);
     memcpy(copy + 4, bvh, size); /* malloc's alignment plus 4: another residue mod 64 */
@@ -918,7 +921,7 @@ START_TEST(validation)
     m.indices = ix;
     m.index_count = 3;
     size = tbn_bvh_size(&m);
-    ck_assert_uint_eq(size, 64 + 63 + 128 + 40);
+    ck_assert_uint_eq(size, 64 + 63 + 128 + 40 + 16);
     g = guard_alloc(size);
     ASSERT_STATUS(tbn_bvh_build(NULL, g, size), TBN_E_NULL);
     ASSERT_STATUS(tbn_bvh_build(&m, NULL, size), TBN_E_NULL);
