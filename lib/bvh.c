@@ -23,7 +23,12 @@
 #include "bvh_internal.h"
 
 #include <float.h>
-#define TBNI_BVH_NODE_COST 1.0
+
+/* A node visit costs as much as this many triangle tests, in the SAH: the
+ * kernels test a node's four boxes at once and a leaf's triangles several
+ * at a time, and bigger leaves mean fewer nodes to fetch and build (4 timed
+ * faster than 1, 2 or 8 on a million-triangle sphere). */
+#define NODE_COST 4.0
 
 
 
@@ -294,10 +299,10 @@ static int sah_split(bref *tri, const range *r, range half[2])
     }
     if (best_cost == DBL_MAX)
         return -1;
-    /* Costs relative to one triangle test, a node visit costing as much. */
+    /* Costs relative to one triangle test. */
     area = half_area(r->lo, r->hi);
     leaf_cost = area * (double)count;
-    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= TBNI_BVH_NODE_COST * area + best_cost)
+    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= NODE_COST * area + best_cost)
         return 0;
     /* Bins <= best to the left, from both ends. */
     i = r->begin;

@@ -52,6 +52,39 @@ KFN unsigned node_hits(const kray *r, const tbni_bvh_node *n, double t_lo, doubl
     return mask;
 }
 
+/* The leaf's triangles W / 2 at a time: the reference's edge functions
+ * u, v, w, by the same operations in double lanes (so the same numbers),
+ * and its sign test; the few that pass get the reference's whole test. */
+KFN void leaf_hits(const tbni_bvh_ray *ray, const float *blk, uint32_t count, float t_min, tbni_bvh_best *best)
+{
+    const unsigned kx = (unsigned)ray->kx, ky = (unsigned)ray->ky, kz = (unsigned)ray->kz;
+    const vd ox = D_SET1(ray->o[kx]), oy = D_SET1(ray->o[ky]), oz = D_SET1(ray->o[kz]);
+    const vd sx = D_SET1(ray->sx), sy = D_SET1(ray->sy), zero = D_ZERO();
+    uint32_t i;
+    for (i = 0; i < count; i += DW) {
+        const float *p = blk + i;
+        vd az = D_SUB(load_f_to_d(p + kz * count), oz);
+        vd bz = D_SUB(load_f_to_d(p + (3 + kz) * count), oz);
+        vd cz = D_SUB(load_f_to_d(p + (6 + kz) * count), oz);
+        vd ax = D_SUB(D_SUB(load_f_to_d(p + kx * count), ox), D_MUL(sx, az));
+        vd ay = D_SUB(D_SUB(load_f_to_d(p + ky * count), oy), D_MUL(sy, az));
+        vd bx = D_SUB(D_SUB(load_f_to_d(p + (3 + kx) * count), ox), D_MUL(sx, bz));
+        vd by = D_SUB(D_SUB(load_f_to_d(p + (3 + ky) * count), oy), D_MUL(sy, bz));
+        vd cx = D_SUB(D_SUB(load_f_to_d(p + (6 + kx) * count), ox), D_MUL(sx, cz));
+        vd cy = D_SUB(D_SUB(load_f_to_d(p + (6 + ky) * count), oy), D_MUL(sy, cz));
+        vd u = D_SUB(D_MUL(cx, by), D_MUL(cy, bx));
+        vd v = D_SUB(D_MUL(ax, cy), D_MUL(ay, cx));
+        vd w = D_SUB(D_MUL(bx, ay), D_MUL(by, ax));
+        vd neg = D_OR(D_OR(D_CMPLT(u, zero), D_CMPLT(v, zero)), D_CMPLT(w, zero));
+        vd pos = D_OR(D_OR(D_CMPLT(zero, u), D_CMPLT(zero, v)), D_CMPLT(zero, w));
+        unsigned n = count - i < DW ? (unsigned)(count - i) : DW, b;
+        unsigned mask = (unsigned)D_MOVEMASK(D_ANDNOT(D_AND(neg, pos), D_CMPLE(zero, zero))) & ((1u << n) - 1u);
+        for (b = 0; mask >> b; b++)
+            if ((mask >> b) & 1u)
+                tbni_bvh_try(ray, blk, count, i + b, t_min, best);
+    }
+}
+
 KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *hit)
 {
     const tbni_bvh_view *view = q->view;
@@ -98,7 +131,7 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
                 node = n->ref[c];
                 continue;
             }
-            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)n->ref[c], n->count[c], q->t_min, &best);
+            leaf_hits(&ray, view->records + 10 * (size_t)n->ref[c], n->count[c], q->t_min, &best);
         }
         for (;;) {
             if (sp == 0)
@@ -110,7 +143,7 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
                 node = stack.ref[sp];
                 break;
             }
-            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)stack.ref[sp], stack.count[sp], q->t_min, &best);
+            leaf_hits(&ray, view->records + 10 * (size_t)stack.ref[sp], stack.count[sp], q->t_min, &best);
         }
     }
 done:
