@@ -860,24 +860,28 @@ tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel
  * 9. Ray casting
  * ====================================================================== */
 
-/* The bytes tbn_bvh_build needs for a mesh's BVH: at most 127 + 104 n for n
- * triangles (a header, alignment padding, up to 2n - 1 nodes of 32 bytes and
- * a 40-byte copy of each triangle's corners). Depends only on the triangle
- * count (index_count / 3, or vertex_count / 3 without indices); nothing is
- * read through the pointers. Returns 0 when mesh is NULL, the mesh has more
- * than 2^31 - 1 triangles, or the size overflows size_t. */
+/* The bytes tbn_bvh_build needs for a mesh's BVH: at most 143 + 168 n for n
+ * triangles (a header, alignment padding, up to n - 1 nodes of 128 bytes, or
+ * 1 for a single triangle, 40 bytes for each triangle's corners and index,
+ * and 16 bytes of tail). Depends only on the triangle count (index_count /
+ * 3, or vertex_count / 3 without indices); nothing is read through the
+ * pointers. Returns 0 when mesh is NULL, the mesh has more than 2^31 - 1
+ * triangles, or the size overflows size_t. */
 size_t tbn_bvh_size(const tbn_mesh *mesh);
 
 /* Builds a bounding volume hierarchy over a mesh's triangles in the caller's
  * memory, for tbn_bvh_raycast. The BVH holds its own copy of every corner
  * (the float positions bit for bit) and of the triangle indices, so the mesh
  * may be freed or changed afterwards. Allocates nothing.
- * A binary tree built top-down by the surface area heuristic over 32 bins of
- * triangle centroids along the widest axis, leaves of at most 8 triangles;
- * a node SAH cannot split, and every node below depth 64, is split at the
- * middle of its triangle range, so the depth is at most 98 and the build time
- * O(n log n) for any input. The result depends only on the triangles (the
- * same bytes for the same mesh on every run).
+ * A 4-wide tree (each node holds the boxes of up to 4 children side by
+ * side) built top-down by binary splits: by the surface area heuristic
+ * over up to 16 bins of triangle centroids along the widest axis of their
+ * bounds, the largest child split first until a node has 4 children; leaves
+ * of at most 8 triangles. A range SAH cannot split, and every range below
+ * 64 binary splits, is split at the middle of its triangle range, so the
+ * depth is at most 98 and the build time O(n log n) for any input. The
+ * result depends only on the triangles (the same bytes for the same mesh on
+ * every run and every instruction set).
  * Triangles with a NaN or Inf coordinate are left out (no ray hits them);
  * zero-area triangles are kept and never hit.
  * Uses the mesh's positions and indices; normals and texcoords are ignored.
