@@ -85,6 +85,29 @@ KFN void leaf_hits(const tbni_bvh_ray *ray, const float *blk, uint32_t count, fl
     }
 }
 
+/* Starts fetching what the children of mask will need: every line of an
+ * inner node, the first lines of a leaf; misses then overlap instead of
+ * following each other down the tree. */
+KFN void prefetch_children(const tbni_bvh_view *view, const tbni_bvh_node *n, unsigned mask)
+{
+    unsigned c;
+    for (c = 0; c < 4; c++) {
+        if (!((mask >> c) & 1u))
+            continue;
+        if (n->count[c] == 0) {
+            const unsigned char *p = (const unsigned char *)(const void *)&view->nodes[n->ref[c]];
+            V_PREFETCH(p);
+            V_PREFETCH(p + 64);
+        } else {
+            const unsigned char *p = (const unsigned char *)(const void *)(view->records + 10 * (size_t)n->ref[c]);
+            V_PREFETCH(p);
+            V_PREFETCH(p + 64);
+            if (n->count[c] > 3)
+                V_PREFETCH(p + 128);
+        }
+    }
+}
+
 KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *hit)
 {
     const tbni_bvh_view *view = q->view;
@@ -126,6 +149,7 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
         if (sp + 4 > TBNI_BVH_STACK)
             return 0; /* not a tree tbn_bvh_build made */
         if (mask) {
+            prefetch_children(view, n, mask);
             c = tbni_bvh_order(n, mask, near, &stack, &sp);
             if (n->count[c] == 0) {
                 node = n->ref[c];
