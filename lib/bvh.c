@@ -229,10 +229,10 @@ static void range_bounds(const bref *tri, range *r)
  * binning cannot split it. */
 static int sah_split(bref *tri, const range *r, range half[2])
 {
-    b4 blo[TBNI_BVH_BINS], bhi[TBNI_BVH_BINS], bclo[TBNI_BVH_BINS], bchi[TBNI_BVH_BINS];
+    b4 blo[2 * TBNI_BVH_BINS], bhi[2 * TBNI_BVH_BINS], bclo[2 * TBNI_BVH_BINS], bchi[2 * TBNI_BVH_BINS];
     float lo[TBNI_BVH_BINS][4], hi[TBNI_BVH_BINS][4];
     double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, leaf_cost, area;
-    uint32_t count_of[TBNI_BVH_BINS], right_count[TBNI_BVH_BINS], count = r->end - r->begin, i, j, left_n, right_n;
+    uint32_t count_of[2 * TBNI_BVH_BINS], right_count[TBNI_BVH_BINS], count = r->end - r->begin, i, j, left_n, right_n;
     float rlo[3], rhi[3], llo[3], lhi[3], cmin, scale, last;
     unsigned best = 0, k, axis = 0, nb, s;
     for (k = 0; k < 3; k++)
@@ -249,11 +249,13 @@ static int sah_split(bref *tri, const range *r, range half[2])
     /* Huge for a tiny extent (even Inf): the bins then just clamp. */
     scale = (float)((double)nb / extent);
     last = (float)(nb - 1);
-    for (k = 0; k < nb; k++) {
+    for (k = 0; k < 2 * nb; k++) {
         blo[k] = bclo[k] = b4_set1(FLT_MAX);
         bhi[k] = bchi[k] = b4_set1(-FLT_MAX);
         count_of[k] = 0;
     }
+    /* Two sets of bins, for even and odd positions: neighbours, often in
+     * one bin, then do not wait for each other's update. */
     for (i = r->begin; i < r->end; i++) {
         bref *t = &tri[i];
         b4 tlo = b4_load(t->lo), thi = b4_load(t->hi), c = b4_centroid(tlo, thi);
@@ -262,11 +264,19 @@ static int sah_split(bref *tri, const range *r, range half[2])
         x = x < last ? x : last;
         b = x > 0.0f ? (unsigned)x : 0u;
         t->bin = b;
+        b += (i & 1u) * nb;
         count_of[b]++;
         blo[b] = b4_min(tlo, blo[b]);
         bhi[b] = b4_max(thi, bhi[b]);
         bclo[b] = b4_min(c, bclo[b]);
         bchi[b] = b4_max(c, bchi[b]);
+    }
+    for (k = 0; k < nb; k++) {
+        count_of[k] += count_of[nb + k];
+        blo[k] = b4_min(blo[nb + k], blo[k]);
+        bhi[k] = b4_max(bhi[nb + k], bhi[k]);
+        bclo[k] = b4_min(bclo[nb + k], bclo[k]);
+        bchi[k] = b4_max(bchi[nb + k], bchi[k]);
     }
     for (k = 0; k < nb; k++) {
         b4_store(lo[k], blo[k]);
@@ -357,7 +367,9 @@ static bool split_range(bref *tri, const range *r, range half[2])
 {
     uint32_t count = r->end - r->begin;
     int s = -1;
-    if (count <= 1)
+    /* A leaf costs at most count triangle tests, which no split of these
+     * beats: the one visit it adds costs NODE_COST. */
+    if (count <= 1 || (double)count <= NODE_COST)
         return false;
     if (r->depth < TBNI_BVH_SAH_DEPTH)
         s = sah_split(tri, r, half);
