@@ -877,7 +877,7 @@ size_t tbn_bvh_size(const tbn_mesh *mesh);
  * side) built top-down by binary splits: by the surface area heuristic
  * over up to 16 bins of triangle centroids along the widest axis of their
  * bounds, the largest child split first until a node has 4 children; leaves
- * of at most 8 triangles. A range SAH cannot split, and every range below
+ * of at most 16 triangles. A range SAH cannot split, and every range below
  * 64 binary splits, is split at the middle of its triangle range, so the
  * depth is at most 98 and the build time O(n log n) for any input. The
  * result depends only on the triangles (the same bytes for the same mesh on

@@ -26,9 +26,10 @@
 
 /* A node visit costs as much as this many triangle tests, in the SAH: the
  * kernels test a node's four boxes at once and a leaf's triangles several
- * at a time, and bigger leaves mean fewer nodes to fetch and build (4 timed
- * faster than 1, 2 or 8 on a million-triangle sphere). */
-#define NODE_COST 4.0
+ * at a time, and bigger leaves mean fewer nodes to fetch and build (with
+ * leaves of up to 16, 8 timed faster than 1, 2 and 4 on a million-triangle
+ * sphere, and as fast as 16). */
+#define NODE_COST 8.0
 
 
 

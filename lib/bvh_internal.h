@@ -33,7 +33,7 @@
 /* Children of a node. */
 #define TBNI_BVH_WIDTH 4u
 /* Leaves hold at most this many triangles. */
-#define TBNI_BVH_MAX_LEAF 8u
+#define TBNI_BVH_MAX_LEAF 16u
 /* Below this depth of binary splits ranges are split by the surface area
  * heuristic; deeper ones (and those SAH cannot split) at the middle of their
  * triangle range, which bounds the depth by TBNI_BVH_SAH_DEPTH + 32 and the

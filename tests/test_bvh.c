@@ -674,7 +674,7 @@ START_TEST(degenerate_huge_and_tiny)
 END_TEST
 
 /* The tree: every stored triangle once, every child's box inside its
- * node's, every triangle inside its leaf's box, leaves of at most 8, nodes
+ * node's, every triangle inside its leaf's box, leaves of at most 16, nodes
  * of 2 to 4 children (the root may be one leaf), unused children last with
  * the empty box, the depth within the bound; a mesh of equal triangles (no
  * SAH split) and one of a million-to-one size spread still build so. */
