@@ -235,7 +235,7 @@ static int sah_split(bref *tri, const range *r, range half[2])
     double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, leaf_cost, area;
     uint32_t count_of[2 * TBNI_BVH_BINS], right_count[TBNI_BVH_BINS], count = r->end - r->begin, i, j, left_n, right_n;
     float rlo[3], rhi[3], llo[3], lhi[3], cmin, scale, last;
-    unsigned best = 0, k, axis = 0, nb, s;
+    unsigned best = 0, k, axis = 0, nb, s, sets;
     for (k = 0; k < 3; k++)
         if ((double)r->chi[k] - (double)r->clo[k] > extent) {
             extent = (double)r->chi[k] - (double)r->clo[k];
@@ -243,20 +243,23 @@ static int sah_split(bref *tri, const range *r, range half[2])
         }
     if (!(extent > 0.0))
         return -1;
-    /* As many bins as triangles up to TBNI_BVH_BINS (at least 4): small
-     * nodes, the most numerous, do not pay for empty bins. */
-    nb = count < 4 ? 4u : (count < TBNI_BVH_BINS ? (unsigned)count : TBNI_BVH_BINS);
+    /* Fewer bins for small ranges, the most numerous, whose cost is that of
+     * the bins more than of the triangles: as many as triangles up to 8 (at
+     * least 4), 8 below 32, TBNI_BVH_BINS above. */
+    nb = count < 4 ? 4u : (count <= 8 ? (unsigned)count : (count < 32 ? 8u : TBNI_BVH_BINS));
+    sets = count < 64 ? 1u : 2u;
     cmin = r->clo[axis];
     /* Huge for a tiny extent (even Inf): the bins then just clamp. */
     scale = (float)((double)nb / extent);
     last = (float)(nb - 1);
-    for (k = 0; k < 2 * nb; k++) {
+    for (k = 0; k < sets * nb; k++) {
         blo[k] = bclo[k] = b4_set1(FLT_MAX);
         bhi[k] = bchi[k] = b4_set1(-FLT_MAX);
         count_of[k] = 0;
     }
-    /* Two sets of bins, for even and odd positions: neighbours, often in
-     * one bin, then do not wait for each other's update. */
+    /* Two sets of bins for large ranges, for even and odd positions:
+     * neighbours, often in one bin, then do not wait for each other's
+     * update. */
     for (i = r->begin; i < r->end; i++) {
         bref *t = &tri[i];
         b4 tlo = b4_load(t->lo), thi = b4_load(t->hi), c = b4_centroid(tlo, thi);
@@ -265,14 +268,14 @@ static int sah_split(bref *tri, const range *r, range half[2])
         x = x < last ? x : last;
         b = x > 0.0f ? (unsigned)x : 0u;
         t->bin = b;
-        b += (i & 1u) * nb;
+        b += (i & (sets - 1u)) * nb;
         count_of[b]++;
         blo[b] = b4_min(tlo, blo[b]);
         bhi[b] = b4_max(thi, bhi[b]);
         bclo[b] = b4_min(c, bclo[b]);
         bchi[b] = b4_max(c, bchi[b]);
     }
-    for (k = 0; k < nb; k++) {
+    for (k = 0; k < nb && sets == 2; k++) {
         count_of[k] += count_of[nb + k];
         blo[k] = b4_min(blo[nb + k], blo[k]);
         bhi[k] = b4_max(bhi[nb + k], bhi[k]);
