@@ -860,11 +860,11 @@ tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel
  * 9. Ray casting
  * ====================================================================== */
 
-/* The bytes tbn_bvh_build needs for a mesh's BVH: at most 143 + 168 n for n
- * triangles (a header, alignment padding, up to n - 1 nodes of 128 bytes, or
- * 1 for a single triangle, 40 bytes for each triangle's corners and index,
- * and 16 bytes of tail). Depends only on the triangle count (index_count /
- * 3, or vertex_count / 3 without indices); nothing is read through the
+/* The bytes tbn_bvh_build needs for a mesh's BVH: at most 199 + 168 n for n
+ * triangles (a header, alignment padding, 40 bytes for each triangle's
+ * corners and index, a tail, and up to n - 1 nodes of 128 bytes, or 1 for a
+ * single triangle). Depends only on the triangle count (index_count / 3, or
+ * vertex_count / 3 without indices); nothing is read through the
  * pointers. Returns 0 when mesh is NULL, the mesh has more than 2^31 - 1
  * triangles, or the size overflows size_t. */
 size_t tbn_bvh_size(const tbn_mesh *mesh);

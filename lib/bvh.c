@@ -52,11 +52,10 @@ static size_t bvh_size_for(size_t triangles)
     size_t size, part;
     if (triangles > TBNI_BVH_MAX_TRIANGLES)
         return 0;
-    size = TBNI_BVH_HEADER + 63;
+    size = TBNI_BVH_HEADER + 63 + TBNI_BVH_TAIL + 56;
     if (!tbni_size_mul(max_nodes_for(triangles), sizeof(tbni_bvh_node), &part) || !tbni_size_add(size, part, &size))
         return 0;
-    if (!tbni_size_mul(triangles, TBNI_BVH_RECORD, &part) || !tbni_size_add(size, part, &size) ||
-        !tbni_size_add(size, TBNI_BVH_TAIL, &size))
+    if (!tbni_size_mul(triangles, TBNI_BVH_RECORD, &part) || !tbni_size_add(size, part, &size))
         return 0;
     return size;
 }
@@ -82,8 +81,8 @@ bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view)
      * as floats in place. */
     if ((uintptr_t)data % _Alignof(tbni_bvh_node) != 0)
         return false;
-    view->nodes = (const tbni_bvh_node *)(const void *)data;
-    view->records = (const float *)(const void *)(data + (size_t)view->header.node_count * sizeof(tbni_bvh_node));
+    view->records = (const float *)(const void *)data;
+    view->nodes = (const tbni_bvh_node *)(const void *)(data + (size_t)view->header.nodes_offset);
     return true;
 }
 
@@ -487,7 +486,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     tbni_bvh_node *nodes;
     bref *tri;
     build_item stack[TBNI_BVH_STACK];
-    size_t need, n, kept = 0, i, sp = 0, node_count = 0, max_nodes;
+    size_t need, n, kept = 0, i, sp = 0, node_count = 0, nodes_offset;
     uint32_t depth = 0;
 
     if (!mesh || !bvh)
@@ -507,11 +506,9 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     base = (unsigned char *)bvh;
     data = base + TBNI_BVH_HEADER;
     data += (64 - (uintptr_t)data % 64) % 64;
-    max_nodes = max_nodes_for(n);
-    nodes = (tbni_bvh_node *)(void *)data;
-    /* The boxes first, where the records will be (after the largest node
-     * array): 32 bytes a triangle where a record takes 40. */
-    tri = (bref *)(void *)(data + max_nodes * sizeof(tbni_bvh_node));
+    /* The boxes first, where the records will be: 32 bytes a triangle where
+     * a record takes 40. */
+    tri = (bref *)(void *)data;
     for (i = 0; i < n; i++) {
         float v[3][3];
         bref r;
@@ -534,6 +531,8 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
         tri[kept++] = r;
     }
 
+    nodes_offset = (kept * TBNI_BVH_RECORD + TBNI_BVH_TAIL + 63) / 64 * 64;
+    nodes = (tbni_bvh_node *)(void *)(data + nodes_offset);
     if (kept > 0) {
         range root, half[2];
         root.begin = 0;
@@ -571,7 +570,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     /* The records, leaf by leaf from the last down: the leaf of triangles
      * [f, e) takes bytes [40 f, 40 e), which hold only boxes of index f and
      * above (32 bytes each), read before it is written or of leaves already
-     * written. Then they move to follow the nodes actually made. */
+     * written. */
     {
         unsigned char *records = (unsigned char *)(void *)tri;
         size_t e = kept;
@@ -595,9 +594,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
             memcpy(records + f * TBNI_BVH_RECORD, blk, c * TBNI_BVH_RECORD);
             e = f;
         }
-        if (node_count < max_nodes && kept > 0)
-            memmove(data + node_count * sizeof(tbni_bvh_node), records, kept * TBNI_BVH_RECORD);
-        memset(data + node_count * sizeof(tbni_bvh_node) + kept * TBNI_BVH_RECORD, 0, TBNI_BVH_TAIL);
+        memset(records + kept * TBNI_BVH_RECORD, 0, nodes_offset - kept * TBNI_BVH_RECORD);
     }
 
     memset(&h, 0, sizeof h);
@@ -608,6 +605,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     h.mesh_triangles = (uint32_t)n;
     h.depth = depth;
     h.size = (uint64_t)need;
+    h.nodes_offset = (uint64_t)nodes_offset;
     memcpy(base, &h, sizeof h);
     return TBN_OK;
 }

@@ -8,10 +8,6 @@
  *     read and written with memcpy (the buffer may have any alignment);
  *   - up to 63 bytes of padding, so that the data start on a 64-byte
  *     boundary (the header records how many);
- *   - node_count nodes of 128 bytes (two cache lines), the root first: each
- *     holds the boxes of up to 4 children side by side (structure of arrays,
- *     so that one vector operation does an axis of all four) and what each
- *     child is: an inner node, a leaf's range of records, or nothing;
  *   - the triangles, 40 bytes each, leaf by leaf: the leaf whose first
  *     triangle is i (of count) takes bytes [40 i, 40 (i + count)) of the
  *     records, laid out by field: row q = 3 corner + axis (9 rows) holds that
@@ -19,7 +15,14 @@
  *     (bit for bit), then a row of their indices in the mesh; so that a
  *     vector load takes one coordinate of several triangles;
  *   - TBNI_BVH_TAIL bytes of zeros, so that such a load may run past the
- *     last leaf.
+ *     last leaf, and zeros up to the next 64-byte boundary (at most 56
+ *     bytes: the records and the tail are a multiple of 8);
+ *   - node_count nodes of 128 bytes (two cache lines), the root first: each
+ *     holds the boxes of up to 4 children side by side (structure of arrays,
+ *     so that one vector operation does an axis of all four) and what each
+ *     child is: an inner node, a leaf's range of records, or nothing.
+ * The records come first so that the build writes them where its triangle
+ * boxes were, and nothing moves once the node count is known.
  * Triangles with a NaN or Inf coordinate are not stored (no ray hits them),
  * so triangle_count may be less than the mesh's.
  */
@@ -50,12 +53,13 @@
 
 typedef struct tbni_bvh_header {
     uint32_t magic;
-    uint32_t data_offset;     /* bytes from the buffer's start to the first node */
+    uint32_t data_offset;     /* bytes from the buffer's start to the first record */
     uint32_t node_count;
     uint32_t triangle_count;  /* records stored (finite triangles) */
     uint32_t mesh_triangles;  /* triangles of the mesh built from */
     uint32_t depth;           /* node levels below the root */
     uint64_t size;            /* tbn_bvh_size of the mesh */
+    uint64_t nodes_offset;    /* bytes from the first record to the first node */
 } tbni_bvh_header;
 
 /* box[TBNI_BVH_BOX(side, axis, child)]: side 0 the low corner, 1 the high.
@@ -85,6 +89,7 @@ typedef struct tbni_bvh_view {
     tbni_bvh_header header;
     const tbni_bvh_node *nodes;
     const float *records;     /* the leaf of first triangle i at records + 10 i */
+    /* (nodes follow the records) */
 } tbni_bvh_view;
 
 bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view);

@@ -13,7 +13,7 @@
 
 enum { EC_SEG_U = 24, EC_SEG_V = 12, EC_VERTS = (EC_SEG_U + 1) * (EC_SEG_V + 1),
        EC_INDICES = EC_SEG_U * EC_SEG_V * 6, EC_MAP = 48, EC_NORMALS = 257, EC_ENCODINGS = 12,
-       EC_BVH_BYTES = 144 + 168 * (EC_INDICES / 3), EC_RAYS = 257 };
+       EC_BVH_BYTES = 200 + 168 * (EC_INDICES / 3), EC_RAYS = 257 };
 
 typedef struct every_input {
     float positions[EC_VERTS * 3], normals[EC_VERTS * 3], texcoords[EC_VERTS * 2];

@@ -921,7 +921,7 @@ START_TEST(validation)
     m.indices = ix;
     m.index_count = 3;
     size = tbn_bvh_size(&m);
-    ck_assert_uint_eq(size, 64 + 63 + 128 + 40 + 16);
+    ck_assert_uint_eq(size, 64 + 63 + 40 + 16 + 56 + 128);
     g = guard_alloc(size);
     ASSERT_STATUS(tbn_bvh_build(NULL, g, size), TBN_E_NULL);
     ASSERT_STATUS(tbn_bvh_build(&m, NULL, size), TBN_E_NULL);
