@@ -265,7 +265,8 @@ static int sah_split(bref *tri, const range *r, range half[2])
         float x = (centroid(t, axis) - cmin) * scale;
         unsigned b;
         x = x < last ? x : last;
-        b = x > 0.0f ? (unsigned)x : 0u;
+        x = x > 0.0f ? x : 0.0f; /* a min and a max, no branch */
+        b = (unsigned)x;
         t->bin = b;
         b += (i & (sets - 1u)) * nb;
         count_of[b]++;
