@@ -584,6 +584,13 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
             c = (uint32_t)(e - f);
             for (j = 0; j < c; j++)
                 ids[j] = tri[f + j].id;
+#if defined(TBNI_SSE2)
+            /* The indices of the next leaves down, whose order is not the
+             * mesh's: their misses overlap this leaf's work. */
+            if (m.indices)
+                for (j = 1; j <= 16 && j <= f; j++)
+                    _mm_prefetch((const char *)(const void *)m.indices + 12 * (size_t)tri[f - j].id, _MM_HINT_T0);
+#endif
             for (j = 0; j < c; j++) {
                 float v[3][3];
                 for (q = 0; q < 3; q++)
