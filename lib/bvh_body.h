@@ -2,10 +2,13 @@
  * The BVH traversal kernel, written once over the SIMD vocabulary and
  * instantiated by lib/bvh_sse2.c and lib/bvh_avx2.c. It is the reference's
  * traversal (lib/bvh.c) with the four box tests of a node done together in
- * double lanes (W / 2 of them): the same operations in the same order, so
- * the same entry t and the same verdict for every child, hence the same
- * visits and the same hit. Rays with a zero direction component take the
- * reference's box test, whose slab rule for them needs a branch per axis.
+ * double lanes (W / 2 of them): the same operations, so the same entry t
+ * (up to the sign of a zero, which no comparison sees) and the same verdict
+ * for every child, hence the same visits and the same hit; and the hit
+ * depends only on which triangles are tested anyway (tbni_bvh_try). The
+ * leaves' edge functions are computed several triangles at a time the same
+ * way. Rays with a zero direction component take the reference's box test,
+ * whose slab rule for them needs a branch per axis.
  * Never compiled alone.
  */
 
@@ -39,7 +42,8 @@ KFN unsigned node_hits(const kray *r, const tbni_bvh_node *n, double t_lo, doubl
         vd z0 = D_MUL(D_SUB(load_f_to_d(n->box + r->near_off[2] + h), r->o[2]), r->inv[2]);
         vd z1 = D_MUL(D_SUB(load_f_to_d(n->box + r->far_off[2] + h), r->o[2]), r->inv[2]);
         /* max(a, b) is a > b ? a : b and min(a, b) a < b ? a : b, lane by
-         * lane, as the reference's comparisons. */
+         * lane: the reference's values, its operands in another order
+         * changing at most the sign of a zero. */
         vd tn = D_MAX(z0, D_MAX(x0, y0));
         vd tf = D_MIN(z1, D_MIN(x1, y1));
         vd ok;
