@@ -1,5 +1,5 @@
 /*
- * Ray casting against a triangle mesh: a binary BVH in the caller's memory,
+ * Ray casting against a triangle mesh: a 4-wide BVH in the caller's memory,
  * built top-down with binned SAH (lib/bvh_internal.h has the layout), and a
  * watertight ray-triangle test (Woop, Benthin and Wald, "Watertight
  * Ray/Triangle Intersection", JCGT 2013) evaluated in double precision on
@@ -13,11 +13,25 @@
  * it is the exact negation of its neighbour's, and a ray through the edge or
  * a vertex gets a zero that both triangles accept). The box test is in double
  * too, widened by a relative margin far above its rounding, so that no box of
- * a triangle the exact test hits is ever skipped.
+ * a triangle the exact test hits is ever skipped; a double holds any float
+ * difference exactly enough that the test needs no case for huge or tiny
+ * boxes, which is also why the kernels keep it in double (4 lanes on AVX2).
+ *
+ * The answer is the least (float t, index) over every triangle accepted, so
+ * the order in which nodes and triangles are visited changes only the time.
  */
 #include "bvh_internal.h"
 
 #include <float.h>
+
+/* A node visit costs as much as this many triangle tests, in the SAH: the
+ * kernels test a node's four boxes at once and a leaf's triangles several
+ * at a time, and bigger leaves mean fewer nodes to fetch and build (with
+ * leaves of up to 16, 8 timed faster than 1, 2 and 4 on a million-triangle
+ * sphere, and as fast as 16). */
+#define NODE_COST 8.0
+
+
 
 /* ---- Layout ---- */
 
@@ -26,15 +40,22 @@ static size_t triangle_count_of(const tbn_mesh *mesh)
     return (mesh->indices ? mesh->index_count : mesh->vertex_count) / 3;
 }
 
+/* Every node but a root that is one leaf has at least two children, and
+ * there are at most as many leaves as triangles: n - 1 nodes. */
+static size_t max_nodes_for(size_t triangles)
+{
+    return triangles == 0 ? 0 : (triangles == 1 ? 1 : triangles - 1);
+}
+
 static size_t bvh_size_for(size_t triangles)
 {
-    size_t nodes = triangles ? 2 * triangles - 1 : 0, size, part;
+    size_t size, part;
     if (triangles > TBNI_BVH_MAX_TRIANGLES)
         return 0;
-    size = TBNI_BVH_HEADER + 63;
-    if (!tbni_size_mul(nodes, sizeof(tbni_bvh_node), &part) || !tbni_size_add(size, part, &size))
+    size = TBNI_BVH_HEADER + 63 + TBNI_BVH_TAIL + 56;
+    if (!tbni_size_mul(max_nodes_for(triangles), sizeof(tbni_bvh_node), &part) || !tbni_size_add(size, part, &size))
         return 0;
-    if (!tbni_size_mul(triangles, sizeof(tbni_bvh_triangle), &part) || !tbni_size_add(size, part, &size))
+    if (!tbni_size_mul(triangles, TBNI_BVH_RECORD, &part) || !tbni_size_add(size, part, &size))
         return 0;
     return size;
 }
@@ -60,30 +81,97 @@ bool tbni_bvh_view_of(const void *bvh, tbni_bvh_view *view)
      * as floats in place. */
     if ((uintptr_t)data % _Alignof(tbni_bvh_node) != 0)
         return false;
-    view->nodes = (const tbni_bvh_node *)(const void *)data;
-    view->triangles = (const tbni_bvh_triangle *)(const void *)(data + (size_t)view->header.node_count *
-                                                                    sizeof(tbni_bvh_node));
+    view->records = (const float *)(const void *)data;
+    view->nodes = (const tbni_bvh_node *)(const void *)(data + (size_t)view->header.nodes_offset);
     return true;
 }
 
 /* ---- Build ---- */
 
-typedef struct cbounds {
-    double lo[3], hi[3];
-} cbounds;
-
-/* A triangle while the tree is built: its box and its index in the mesh.
- * The corners are copied into the records once the order is final. */
+/* A triangle while the tree is built: its box (each corner with a fourth
+ * lane, so that a box is two 4-float loads), its index in the mesh, and the
+ * bin of the last binning (read back by the partition). The corners are
+ * copied into the records once the order is final. */
 typedef struct bref {
-    float lo[3], hi[3];
-    uint32_t id, pad;
+    float lo[3];
+    uint32_t id;
+    float hi[3];
+    uint32_t bin;
 } bref;
 
-static void centroid(const bref *t, double c[3])
+_Static_assert(sizeof(bref) == 32 && offsetof(bref, hi) == 16, "bref layout");
+
+/* Records [begin, end), their box and the bounds of their centroids. */
+typedef struct range {
+    uint32_t begin, end, depth;
+    float lo[3], hi[3];
+    float clo[3], chi[3];
+} range;
+
+/* Four floats, for the boxes of the build; lane 3 is ignored. min(a, b) is
+ * a < b ? a : b and max(a, b) a > b ? a : b, lane by lane, on every path,
+ * so the boxes (and the tree) are the same bytes with or without SSE2. */
+#if defined(TBNI_SSE2)
+#include <emmintrin.h>
+typedef __m128 b4;
+static inline b4 b4_load(const float *p) { return _mm_loadu_ps(p); }
+static inline void b4_store(float *p, b4 a) { _mm_storeu_ps(p, a); }
+static inline b4 b4_set1(float x) { return _mm_set1_ps(x); }
+static inline b4 b4_min(b4 a, b4 b) { return _mm_min_ps(a, b); }
+static inline b4 b4_max(b4 a, b4 b) { return _mm_max_ps(a, b); }
+/* 0.5 lo + 0.5 hi with lane 3 zero (it holds an index or a bin, which must
+ * not reach the arithmetic as a float). */
+static inline b4 b4_centroid(b4 lo, b4 hi)
 {
-    c[0] = 0.5 * ((double)t->lo[0] + (double)t->hi[0]);
-    c[1] = 0.5 * ((double)t->lo[1] + (double)t->hi[1]);
-    c[2] = 0.5 * ((double)t->lo[2] + (double)t->hi[2]);
+    const b4 mask = _mm_castsi128_ps(_mm_set_epi32(0, -1, -1, -1)), half = _mm_set1_ps(0.5f);
+    return _mm_add_ps(_mm_mul_ps(half, _mm_and_ps(lo, mask)), _mm_mul_ps(half, _mm_and_ps(hi, mask)));
+}
+#else
+typedef struct b4 {
+    float v[4];
+} b4;
+static inline b4 b4_load(const float *p)
+{
+    b4 r;
+    memcpy(r.v, p, sizeof r.v);
+    return r;
+}
+static inline void b4_store(float *p, b4 a) { memcpy(p, a.v, sizeof a.v); }
+static inline b4 b4_set1(float x)
+{
+    b4 r;
+    r.v[0] = r.v[1] = r.v[2] = r.v[3] = x;
+    return r;
+}
+static inline b4 b4_min(b4 a, b4 b)
+{
+    int k;
+    for (k = 0; k < 4; k++)
+        a.v[k] = a.v[k] < b.v[k] ? a.v[k] : b.v[k];
+    return a;
+}
+static inline b4 b4_max(b4 a, b4 b)
+{
+    int k;
+    for (k = 0; k < 4; k++)
+        a.v[k] = a.v[k] > b.v[k] ? a.v[k] : b.v[k];
+    return a;
+}
+static inline b4 b4_centroid(b4 lo, b4 hi)
+{
+    b4 r;
+    int k;
+    for (k = 0; k < 3; k++)
+        r.v[k] = 0.5f * lo.v[k] + 0.5f * hi.v[k];
+    r.v[3] = 0.0f;
+    return r;
+}
+#endif
+
+/* Centroids in float, as halves summed: no overflow for any finite box. */
+static inline float centroid(const bref *t, unsigned k)
+{
+    return 0.5f * t->lo[k] + 0.5f * t->hi[k];
 }
 
 static void box_empty(float lo[3], float hi[3])
@@ -95,30 +183,12 @@ static void box_empty(float lo[3], float hi[3])
     }
 }
 
-static void box_grow_box(float lo[3], float hi[3], const float blo[3], const float bhi[3])
+static inline void box_grow(float lo[3], float hi[3], const float blo[3], const float bhi[3])
 {
     int k;
     for (k = 0; k < 3; k++) {
         lo[k] = blo[k] < lo[k] ? blo[k] : lo[k];
         hi[k] = bhi[k] > hi[k] ? bhi[k] : hi[k];
-    }
-}
-
-static void cb_empty(cbounds *c)
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        c->lo[k] = DBL_MAX;
-        c->hi[k] = -DBL_MAX;
-    }
-}
-
-static void cb_grow(cbounds *c, const double p[3])
-{
-    int k;
-    for (k = 0; k < 3; k++) {
-        c->lo[k] = p[k] < c->lo[k] ? p[k] : c->lo[k];
-        c->hi[k] = p[k] > c->hi[k] ? p[k] : c->hi[k];
     }
 }
 
@@ -131,74 +201,90 @@ static double half_area(const float lo[3], const float hi[3])
     return dx * dy + dy * dz + dz * dx;
 }
 
-/* Bounds of records [b, e), boxes and centroids. */
-static void range_bounds(const bref *tri, size_t b, size_t e, float lo[3], float hi[3], cbounds *cb)
+/* Boxes and centroid bounds of records [r->begin, r->end). */
+static void range_bounds(const bref *tri, range *r)
 {
-    size_t i;
-    double c[3];
-    box_empty(lo, hi);
-    cb_empty(cb);
-    for (i = b; i < e; i++) {
-        box_grow_box(lo, hi, tri[i].lo, tri[i].hi);
-        centroid(&tri[i], c);
-        cb_grow(cb, c);
+    b4 lo = b4_set1(FLT_MAX), hi = b4_set1(-FLT_MAX), clo = lo, chi = hi;
+    float t[4];
+    uint32_t i;
+    for (i = r->begin; i < r->end; i++) {
+        b4 blo = b4_load(tri[i].lo), bhi = b4_load(tri[i].hi), c = b4_centroid(blo, bhi);
+        lo = b4_min(blo, lo);
+        hi = b4_max(bhi, hi);
+        clo = b4_min(c, clo);
+        chi = b4_max(c, chi);
     }
+    b4_store(t, lo);
+    memcpy(r->lo, t, sizeof r->lo);
+    b4_store(t, hi);
+    memcpy(r->hi, t, sizeof r->hi);
+    b4_store(t, clo);
+    memcpy(r->clo, t, sizeof r->clo);
+    b4_store(t, chi);
+    memcpy(r->chi, t, sizeof r->chi);
 }
 
-typedef struct bin {
-    float lo[3], hi[3];
-    size_t count;
-} bin;
-
-static unsigned bin_of(double c, double cmin, double scale, unsigned nb)
+/* Splits r by binned SAH along its longest centroid axis, partitioning its
+ * records in place: 1 with the halves, 0 when SAH keeps r a leaf, -1 when
+ * binning cannot split it. */
+static int sah_split(bref *tri, const range *r, range half[2])
 {
-    double x = (c - cmin) * scale;
-    if (!(x > 0.0))
-        return 0;
-    if (x >= (double)(nb - 1))
-        return nb - 1;
-    return (unsigned)x;
-}
-
-typedef struct build_item {
-    uint32_t node, depth;
-    size_t begin, end;
-    cbounds cb;
-} build_item;
-
-/* Splits records [b, e) of a node with centroid bounds cb by binned SAH
- * along the longest centroid axis. Returns false when SAH keeps it a leaf
- * (or cannot split); else the split index and the children's bounds. */
-static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, const cbounds *cb,
-                      size_t *mid, float lo[2][3], float hi[2][3], cbounds ccb[2])
-{
-    bin bins[TBNI_BVH_BINS];
-    double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, scale, cmin, leaf_cost, c[3];
-    size_t right_count[TBNI_BVH_BINS], count = e - b, i, j, left_n, right_n;
-    float rlo[3], rhi[3], llo[3], lhi[3];
-    unsigned best = 0, k, axis = 0, nb;
+    b4 blo[2 * TBNI_BVH_BINS], bhi[2 * TBNI_BVH_BINS], bclo[2 * TBNI_BVH_BINS], bchi[2 * TBNI_BVH_BINS];
+    float lo[TBNI_BVH_BINS][4], hi[TBNI_BVH_BINS][4];
+    double right_area[TBNI_BVH_BINS], best_cost = DBL_MAX, extent = -1.0, leaf_cost, area;
+    uint32_t count_of[2 * TBNI_BVH_BINS], right_count[TBNI_BVH_BINS], count = r->end - r->begin, i, j, left_n, right_n;
+    float rlo[3], rhi[3], llo[3], lhi[3], cmin, scale, last;
+    unsigned best = 0, k, axis = 0, nb, s, sets;
     for (k = 0; k < 3; k++)
-        if (cb->hi[k] - cb->lo[k] > extent) {
-            extent = cb->hi[k] - cb->lo[k];
+        if ((double)r->chi[k] - (double)r->clo[k] > extent) {
+            extent = (double)r->chi[k] - (double)r->clo[k];
             axis = k;
         }
     if (!(extent > 0.0))
-        return false;
-    /* As many bins as triangles up to TBNI_BVH_BINS (at least 4): small
-     * nodes, the most numerous, do not pay for empty bins. */
-    nb = count < 4 ? 4u : (count < TBNI_BVH_BINS ? (unsigned)count : TBNI_BVH_BINS);
-    cmin = cb->lo[axis];
-    scale = (double)nb / extent;
-    for (k = 0; k < nb; k++) {
-        box_empty(bins[k].lo, bins[k].hi);
-        bins[k].count = 0;
+        return -1;
+    /* Fewer bins for small ranges, the most numerous, whose cost is that of
+     * the bins more than of the triangles: as many as triangles up to 8 (at
+     * least 4), 8 below 32, TBNI_BVH_BINS above. */
+    nb = count < 4 ? 4u : (count <= 8 ? (unsigned)count : (count < 32 ? 8u : TBNI_BVH_BINS));
+    sets = count < 64 ? 1u : 2u;
+    cmin = r->clo[axis];
+    /* Huge for a tiny extent (even Inf): the bins then just clamp. */
+    scale = (float)((double)nb / extent);
+    last = (float)(nb - 1);
+    for (k = 0; k < sets * nb; k++) {
+        blo[k] = bclo[k] = b4_set1(FLT_MAX);
+        bhi[k] = bchi[k] = b4_set1(-FLT_MAX);
+        count_of[k] = 0;
     }
-    /* Binning needs the centroid along the axis only; the children's
-     * centroid bounds are gathered by the partition below. */
-    for (i = b; i < e; i++) {
-        bin *bn = &bins[bin_of(0.5 * ((double)tri[i].lo[axis] + (double)tri[i].hi[axis]), cmin, scale, nb)];
-        bn->count++;
-        box_grow_box(bn->lo, bn->hi, tri[i].lo, tri[i].hi);
+    /* Two sets of bins for large ranges, for even and odd positions:
+     * neighbours, often in one bin, then do not wait for each other's
+     * update. */
+    for (i = r->begin; i < r->end; i++) {
+        bref *t = &tri[i];
+        b4 tlo = b4_load(t->lo), thi = b4_load(t->hi), c = b4_centroid(tlo, thi);
+        float x = (centroid(t, axis) - cmin) * scale;
+        unsigned b;
+        x = x < last ? x : last;
+        x = x > 0.0f ? x : 0.0f; /* a min and a max, no branch */
+        b = (unsigned)x;
+        t->bin = b;
+        b += (i & (sets - 1u)) * nb;
+        count_of[b]++;
+        blo[b] = b4_min(tlo, blo[b]);
+        bhi[b] = b4_max(thi, bhi[b]);
+        bclo[b] = b4_min(c, bclo[b]);
+        bchi[b] = b4_max(c, bchi[b]);
+    }
+    for (k = 0; k < nb && sets == 2; k++) {
+        count_of[k] += count_of[nb + k];
+        blo[k] = b4_min(blo[nb + k], blo[k]);
+        bhi[k] = b4_max(bhi[nb + k], bhi[k]);
+        bclo[k] = b4_min(bclo[nb + k], bclo[k]);
+        bchi[k] = b4_max(bchi[nb + k], bchi[k]);
+    }
+    for (k = 0; k < nb; k++) {
+        b4_store(lo[k], blo[k]);
+        b4_store(hi[k], bhi[k]);
     }
     /* right_count[k], right_area[k]: bins k + 1 and above. */
     box_empty(rlo, rhi);
@@ -206,8 +292,8 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
     right_count[nb - 1] = 0;
     right_area[nb - 1] = 0.0;
     for (k = nb - 1; k > 0; k--) {
-        box_grow_box(rlo, rhi, bins[k].lo, bins[k].hi);
-        right_n += bins[k].count;
+        box_grow(rlo, rhi, lo[k], hi[k]);
+        right_n += count_of[k];
         right_count[k - 1] = right_n;
         right_area[k - 1] = half_area(rlo, rhi);
     }
@@ -215,8 +301,8 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
     left_n = 0;
     for (k = 0; k + 1 < nb; k++) {
         double cost;
-        box_grow_box(llo, lhi, bins[k].lo, bins[k].hi);
-        left_n += bins[k].count;
+        box_grow(llo, lhi, lo[k], hi[k]);
+        left_n += count_of[k];
         if (left_n == 0 || right_count[k] == 0)
             continue;
         cost = half_area(llo, lhi) * (double)left_n + right_area[k] * (double)right_count[k];
@@ -226,47 +312,170 @@ static bool sah_split(bref *tri, const tbni_bvh_node *node, size_t b, size_t e, 
         }
     }
     if (best_cost == DBL_MAX)
-        return false;
-    /* Costs relative to one triangle test, a node visit costing as much. */
-    leaf_cost = half_area(node->lo, node->hi) * (double)count;
-    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= half_area(node->lo, node->hi) + best_cost)
-        return false;
-    /* Partition in place: bins <= best to the left (the same expression of
-     * the centroid as in the binning, so the same bins). */
-    cb_empty(&ccb[0]);
-    cb_empty(&ccb[1]);
-    i = b;
-    j = e;
-    while (i < j) {
-        centroid(&tri[i], c);
-        if (bin_of(c[axis], cmin, scale, nb) <= best) {
-            cb_grow(&ccb[0], c);
+        return -1;
+    /* Costs relative to one triangle test. */
+    area = half_area(r->lo, r->hi);
+    leaf_cost = area * (double)count;
+    if (count <= TBNI_BVH_MAX_LEAF && leaf_cost <= NODE_COST * area + best_cost)
+        return 0;
+    /* Bins <= best to the left, from both ends. */
+    i = r->begin;
+    j = r->end;
+    for (;;) {
+        while (i < j && tri[i].bin <= best)
             i++;
-        } else {
+        while (i < j && tri[j - 1].bin > best)
+            j--;
+        if (i >= j)
+            break;
+        {
             bref t = tri[i];
-            cb_grow(&ccb[1], c);
-            tri[i] = tri[--j];
-            tri[j] = t;
+            tri[i] = tri[j - 1];
+            tri[j - 1] = t;
         }
+        i++;
+        j--;
     }
-    *mid = i;
-    box_empty(lo[0], hi[0]);
-    box_empty(lo[1], hi[1]);
-    for (k = 0; k < nb; k++) {
-        unsigned side = k <= best ? 0u : 1u;
-        if (bins[k].count == 0)
-            continue;
-        box_grow_box(lo[side], hi[side], bins[k].lo, bins[k].hi);
+    half[0].begin = r->begin;
+    half[0].end = i;
+    half[1].begin = i;
+    half[1].end = r->end;
+    for (s = 0; s < 2; s++) {
+        b4 hlo = b4_set1(FLT_MAX), hhi = b4_set1(-FLT_MAX), hclo = hlo, hchi = hhi;
+        float t[4];
+        unsigned k0 = s == 0 ? 0u : best + 1, k1 = s == 0 ? best + 1 : nb;
+        for (k = k0; k < k1; k++) {
+            if (count_of[k] == 0)
+                continue;
+            hlo = b4_min(blo[k], hlo);
+            hhi = b4_max(bhi[k], hhi);
+            hclo = b4_min(bclo[k], hclo);
+            hchi = b4_max(bchi[k], hchi);
+        }
+        b4_store(t, hlo);
+        memcpy(half[s].lo, t, sizeof half[s].lo);
+        b4_store(t, hhi);
+        memcpy(half[s].hi, t, sizeof half[s].hi);
+        b4_store(t, hclo);
+        memcpy(half[s].clo, t, sizeof half[s].clo);
+        b4_store(t, hchi);
+        memcpy(half[s].chi, t, sizeof half[s].chi);
+        half[s].depth = r->depth + 1;
     }
+    return 1;
+}
+
+/* Whether r is split (into half): by SAH while shallow enough, else, or
+ * when SAH cannot, at the middle when r is too large for a leaf. */
+static bool split_range(bref *tri, const range *r, range half[2])
+{
+    uint32_t count = r->end - r->begin;
+    int s = -1;
+    /* A leaf costs at most count triangle tests, which no split of these
+     * beats: the one visit it adds costs NODE_COST. */
+    if (count <= 1 || (double)count <= NODE_COST)
+        return false;
+    if (r->depth < TBNI_BVH_SAH_DEPTH)
+        s = sah_split(tri, r, half);
+    if (s == 1)
+        return true;
+    if (count <= TBNI_BVH_MAX_LEAF)
+        return false;
+    half[0].begin = r->begin;
+    half[0].end = r->begin + count / 2;
+    half[1].begin = half[0].end;
+    half[1].end = r->end;
+    half[0].depth = half[1].depth = r->depth + 1;
+    range_bounds(tri, &half[0]);
+    range_bounds(tri, &half[1]);
     return true;
 }
 
-static void set_node(tbni_bvh_node *n, const float lo[3], const float hi[3])
+/* A range decided: a leaf, or split into halves. */
+typedef struct entry {
+    range r;
+    bool leaf;
+    range half[2];
+} entry;
+
+/* A node made but not yet filled holds, in its own memory, the split of its
+ * range into the two halves it starts from. */
+typedef struct pending {
+    range half[2];
+} pending;
+
+_Static_assert(sizeof(pending) <= sizeof(tbni_bvh_node), "pending fits in a node");
+
+/* Marks the first triangle of a leaf (with its count) once no binning
+ * will read the bin again. */
+#define LEAF_START 0x80000000u
+
+typedef struct build_item {
+    uint32_t node, depth;
+} build_item;
+
+/* Fills node from the halves of its range: the halves are split again, the
+ * largest first, until there are 4 children or all are leaves. Children
+ * that are nodes are made (their splits parked in them) and pushed. */
+static void fill_node(bref *tri, tbni_bvh_node *nodes, uint32_t node, const range half[2], size_t *node_count,
+                      build_item *stack, size_t *sp, uint32_t depth)
 {
-    memcpy(n->lo, lo, sizeof n->lo);
-    memcpy(n->hi, hi, sizeof n->hi);
-    n->first = 0;
-    n->count = 0;
+    entry e[TBNI_BVH_WIDTH];
+    tbni_bvh_node n;
+    unsigned m = 2, c, k;
+    for (c = 0; c < 2; c++) {
+        e[c].r = half[c];
+        e[c].leaf = !split_range(tri, &e[c].r, e[c].half);
+    }
+    while (m < TBNI_BVH_WIDTH) {
+        double best_area = -1.0;
+        unsigned best = TBNI_BVH_WIDTH;
+        for (c = 0; c < m; c++) {
+            double a;
+            if (e[c].leaf)
+                continue;
+            a = half_area(e[c].r.lo, e[c].r.hi);
+            if (a > best_area) {
+                best_area = a;
+                best = c;
+            }
+        }
+        if (best == TBNI_BVH_WIDTH)
+            break;
+        for (c = m; c > best + 1; c--)
+            e[c] = e[c - 1];
+        e[best + 1].r = e[best].half[1];
+        e[best].r = e[best].half[0];
+        e[best].leaf = !split_range(tri, &e[best].r, e[best].half);
+        e[best + 1].leaf = !split_range(tri, &e[best + 1].r, e[best + 1].half);
+        m++;
+    }
+    memset(&n, 0, sizeof n);
+    for (c = 0; c < TBNI_BVH_WIDTH; c++) {
+        for (k = 0; k < 3; k++) {
+            n.box[TBNI_BVH_BOX(0u, k, c)] = c < m ? e[c].r.lo[k] : FLT_MAX;
+            n.box[TBNI_BVH_BOX(1u, k, c)] = c < m ? e[c].r.hi[k] : -FLT_MAX;
+        }
+        if (c >= m) {
+            n.ref[c] = 0;
+            n.count[c] = TBNI_BVH_NONE;
+        } else if (e[c].leaf) {
+            n.ref[c] = e[c].r.begin;
+            n.count[c] = e[c].r.end - e[c].r.begin;
+            tri[e[c].r.begin].bin = LEAF_START | n.count[c];
+        } else {
+            pending p;
+            uint32_t child = (uint32_t)(*node_count)++;
+            p.half[0] = e[c].half[0];
+            p.half[1] = e[c].half[1];
+            memcpy(&nodes[child], &p, sizeof p);
+            n.ref[c] = child;
+            n.count[c] = 0;
+            stack[*sp].node = child;
+            stack[(*sp)++].depth = depth + 1;
+        }
+    }
+    memcpy(&nodes[node], &n, sizeof n);
 }
 
 tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
@@ -277,8 +486,8 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     unsigned char *base, *data;
     tbni_bvh_node *nodes;
     bref *tri;
-    build_item stack[TBNI_BVH_MAX_DEPTH + 4];
-    size_t need, n, kept = 0, i, sp = 0, node_count = 0, max_nodes;
+    build_item stack[TBNI_BVH_STACK];
+    size_t need, n, kept = 0, i, sp = 0, node_count = 0, nodes_offset;
     uint32_t depth = 0;
 
     if (!mesh || !bvh)
@@ -295,14 +504,14 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     if (tbni_check_array(bvh, need, 1, 1) != TBN_OK)
         return TBN_E_RANGE;
 
+    memset(&h, 0, sizeof h);
+    box_empty(h.lo, h.hi);
     base = (unsigned char *)bvh;
     data = base + TBNI_BVH_HEADER;
     data += (64 - (uintptr_t)data % 64) % 64;
-    max_nodes = n ? 2 * n - 1 : 0;
-    nodes = (tbni_bvh_node *)(void *)data;
-    /* The boxes first, where the records will be (after the largest node
-     * array): 32 bytes a triangle where a record takes 40. */
-    tri = (bref *)(void *)(data + max_nodes * sizeof(tbni_bvh_node));
+    /* The boxes first, where the records will be: 32 bytes a triangle where
+     * a record takes 40. */
+    tri = (bref *)(void *)data;
     for (i = 0; i < n; i++) {
         float v[3][3];
         bref r;
@@ -321,99 +530,85 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
             r.hi[k] = d > hi ? d : hi;
         }
         r.id = (uint32_t)i;
-        r.pad = 0;
+        r.bin = 0;
         tri[kept++] = r;
     }
 
+    nodes_offset = (kept * TBNI_BVH_RECORD + TBNI_BVH_TAIL + 63) / 64 * 64;
+    nodes = (tbni_bvh_node *)(void *)(data + nodes_offset);
     if (kept > 0) {
-        float lo[3], hi[3];
-        cbounds cb;
-        range_bounds(tri, 0, kept, lo, hi, &cb);
-        set_node(&nodes[0], lo, hi);
+        range root, half[2];
+        root.begin = 0;
+        root.end = (uint32_t)kept;
+        root.depth = 0;
+        range_bounds(tri, &root);
+        memcpy(h.lo, root.lo, sizeof h.lo);
+        memcpy(h.hi, root.hi, sizeof h.hi);
         node_count = 1;
-        stack[0].node = 0;
-        stack[0].depth = 0;
-        stack[0].begin = 0;
-        stack[0].end = kept;
-        stack[0].cb = cb;
-        sp = 1;
+        if (split_range(tri, &root, half)) {
+            fill_node(tri, nodes, 0, half, &node_count, stack, &sp, 0);
+        } else {
+            /* One leaf under the root. */
+            tbni_bvh_node r;
+            unsigned c, k;
+            memset(&r, 0, sizeof r);
+            for (c = 0; c < TBNI_BVH_WIDTH; c++) {
+                for (k = 0; k < 3; k++) {
+                    r.box[TBNI_BVH_BOX(0u, k, c)] = c == 0 ? root.lo[k] : FLT_MAX;
+                    r.box[TBNI_BVH_BOX(1u, k, c)] = c == 0 ? root.hi[k] : -FLT_MAX;
+                }
+                r.ref[c] = 0;
+                r.count[c] = c == 0 ? (uint32_t)kept : TBNI_BVH_NONE;
+            }
+            memcpy(&nodes[0], &r, sizeof r);
+            tri[0].bin = LEAF_START | (uint32_t)kept;
+        }
     }
     while (sp > 0) {
         build_item it = stack[--sp];
-        for (;;) {
-            tbni_bvh_node *node = &nodes[it.node];
-            size_t count = it.end - it.begin, mid = 0;
-            float clo[2][3], chi[2][3];
-            cbounds ccb[2];
-            bool split = false;
-            build_item child[2];
-            if (it.depth > depth)
-                depth = it.depth;
-            if (count > 1 && it.depth < TBNI_BVH_SAH_DEPTH)
-                split = sah_split(tri, node, it.begin, it.end, &it.cb, &mid, clo, chi, ccb);
-            if (!split && count > TBNI_BVH_MAX_LEAF) {
-                /* No useful SAH split (or too deep): halve the range. */
-                mid = it.begin + count / 2;
-                range_bounds(tri, it.begin, mid, clo[0], chi[0], &ccb[0]);
-                range_bounds(tri, mid, it.end, clo[1], chi[1], &ccb[1]);
-                split = true;
-            }
-            if (!split) {
-                node->first = (uint32_t)it.begin;
-                node->count = (uint32_t)count;
-                break;
-            }
-            node->first = (uint32_t)node_count;
-            node->count = 0;
-            set_node(&nodes[node_count], clo[0], chi[0]);
-            set_node(&nodes[node_count + 1], clo[1], chi[1]);
-            child[0].node = (uint32_t)node_count;
-            child[1].node = (uint32_t)node_count + 1;
-            node_count += 2;
-            child[0].depth = child[1].depth = it.depth + 1;
-            child[0].begin = it.begin;
-            child[0].end = mid;
-            child[1].begin = mid;
-            child[1].end = it.end;
-            child[0].cb = ccb[0];
-            child[1].cb = ccb[1];
-            /* Go on with the smaller child, keep the larger: the stack never
-             * holds more than log2(n) + 1 items. */
-            if (mid - it.begin > it.end - mid) {
-                stack[sp++] = child[0];
-                it = child[1];
-            } else {
-                stack[sp++] = child[1];
-                it = child[0];
-            }
-        }
+        pending p;
+        memcpy(&p, &nodes[it.node], sizeof p);
+        if (it.depth > depth)
+            depth = it.depth;
+        fill_node(tri, nodes, it.node, p.half, &node_count, stack, &sp, it.depth);
     }
-    /* The records, in leaf order, from the last down: record i (40 bytes at
-     * 40 i) covers only boxes at and after i, already read. Then they move
-     * to follow the nodes actually made. */
+    /* The records, leaf by leaf from the last down: the leaf of triangles
+     * [f, e) takes bytes [40 f, 40 e), which hold only boxes of index f and
+     * above (32 bytes each), read before it is written or of leaves already
+     * written. */
     {
         unsigned char *records = (unsigned char *)(void *)tri;
-        for (i = kept; i-- > 0;) {
-            tbni_bvh_triangle t;
-            int j;
-            memset(&t, 0, sizeof t);
-            t.id = tri[i].id;
-            for (j = 0; j < 3; j++)
-                tbni_load3(m.positions, m.positions_stride, tbni_corner_vertex(&m, 3 * (size_t)t.id + (size_t)j),
-                           t.v[j]);
-            memcpy(records + i * sizeof t, &t, sizeof t);
+        size_t e = kept;
+        while (e > 0) {
+            uint32_t ids[TBNI_BVH_MAX_LEAF], c, j, q;
+            float blk[10 * TBNI_BVH_MAX_LEAF];
+            size_t f = e - 1;
+            while (!(tri[f].bin & LEAF_START))
+                f--;
+            c = (uint32_t)(e - f);
+            for (j = 0; j < c; j++)
+                ids[j] = tri[f + j].id;
+#if defined(TBNI_SSE2)
+            /* The indices of the next leaves down, whose order is not the
+             * mesh's: their misses overlap this leaf's work. */
+            if (m.indices)
+                for (j = 1; j <= 16 && j <= f; j++)
+                    _mm_prefetch((const char *)(const void *)m.indices + 12 * (size_t)tri[f - j].id, _MM_HINT_T0);
+#endif
+            for (j = 0; j < c; j++) {
+                float v[3][3];
+                for (q = 0; q < 3; q++)
+                    tbni_load3(m.positions, m.positions_stride, tbni_corner_vertex(&m, 3 * (size_t)ids[j] + q), v[q]);
+                for (q = 0; q < 9; q++)
+                    blk[q * c + j] = v[q / 3][q % 3];
+            }
+            memcpy(blk + 9 * c, ids, c * sizeof ids[0]);
+            memcpy(records + f * TBNI_BVH_RECORD, blk, c * TBNI_BVH_RECORD);
+            e = f;
         }
-        if (node_count < max_nodes && kept > 0)
-            memmove(data + node_count * sizeof(tbni_bvh_node), records, kept * sizeof(tbni_bvh_triangle));
+        memset(records + kept * TBNI_BVH_RECORD, 0, nodes_offset - kept * TBNI_BVH_RECORD);
     }
 
-    memset(&h, 0, sizeof h);
-    if (node_count > 0) {
-        memcpy(h.lo, nodes[0].lo, sizeof h.lo);
-        memcpy(h.hi, nodes[0].hi, sizeof h.hi);
-    } else {
-        box_empty(h.lo, h.hi);
-    }
     h.magic = TBNI_BVH_MAGIC;
     h.data_offset = (uint32_t)(data - base);
     h.node_count = (uint32_t)node_count;
@@ -421,6 +616,7 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
     h.mesh_triangles = (uint32_t)n;
     h.depth = depth;
     h.size = (uint64_t)need;
+    h.nodes_offset = (uint64_t)nodes_offset;
     memcpy(base, &h, sizeof h);
     return TBN_OK;
 }
@@ -429,255 +625,68 @@ tbn_status tbn_bvh_build(const tbn_mesh *mesh, void *bvh, size_t bvh_size)
 
 void tbni_bvh_ray_setup(const float origin[3], const float direction[3], tbni_bvh_ray *ray)
 {
-    int k, kz = 0;
-    double best = -1.0;
-    ray->zero_axes = 0;
-    for (k = 0; k < 3; k++) {
-        ray->o[k] = (double)origin[k];
-        ray->d[k] = (double)direction[k];
-        if (direction[k] == 0.0f) {
-            ray->inv[k] = 0.0;
-            ray->zero_axes |= 1u << k;
-        } else {
-            ray->inv[k] = 1.0 / ray->d[k];
-        }
-        if (fabs(ray->d[k]) > best) {
-            best = fabs(ray->d[k]);
-            kz = k;
-        }
-    }
-    ray->kz = kz;
-    ray->kx = (kz + 1) % 3;
-    ray->ky = (kz + 2) % 3;
-    if (ray->d[kz] < 0.0) {
-        int s = ray->kx;
-        ray->kx = ray->ky;
-        ray->ky = s;
-    }
-    ray->sx = ray->d[ray->kx] / ray->d[kz];
-    ray->sy = ray->d[ray->ky] / ray->d[kz];
-    ray->sz = 1.0 / ray->d[kz];
-}
-
-static inline int triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1, float *b2)
-{
-    const int kx = ray->kx, ky = ray->ky, kz = ray->kz;
-    double a[3], b[3], c[3], ax, ay, bx, by, cx, cy, u, vv, w, det, az, bz, cz, t;
-    int k;
-    for (k = 0; k < 3; k++) {
-        a[k] = (double)v[0][k] - ray->o[k];
-        b[k] = (double)v[1][k] - ray->o[k];
-        c[k] = (double)v[2][k] - ray->o[k];
-    }
-    ax = a[kx] - ray->sx * a[kz];
-    ay = a[ky] - ray->sy * a[kz];
-    bx = b[kx] - ray->sx * b[kz];
-    by = b[ky] - ray->sy * b[kz];
-    cx = c[kx] - ray->sx * c[kz];
-    cy = c[ky] - ray->sy * c[kz];
-    u = cx * by - cy * bx;
-    vv = ax * cy - ay * cx;
-    w = bx * ay - by * ax;
-    if ((u < 0.0 || vv < 0.0 || w < 0.0) && (u > 0.0 || vv > 0.0 || w > 0.0))
-        return 0;
-    det = u + vv + w;
-    if (det == 0.0)
-        return 0;
-    az = ray->sz * a[kz];
-    bz = ray->sz * b[kz];
-    cz = ray->sz * c[kz];
-    t = (u * az + vv * bz + w * cz) / det;
-    *t_out = (float)t;
-    *b1 = (float)(vv / det);
-    *b2 = (float)(w / det);
-    return 1;
+    tbni_bvh_ray_init(origin, direction, ray);
 }
 
 int tbni_bvh_triangle_test(const tbni_bvh_ray *ray, const float v[3][3], float *t_out, float *b1, float *b2)
 {
-    return triangle_test(ray, v, t_out, b1, b2);
+    return tbni_bvh_triangle_hit(ray, v, t_out, b1, b2);
 }
 
-/* The box margin, relative: far above the double rounding of the slab test
- * and of the triangle test's t, and above the float rounding of t. */
-#define BOX_MARGIN (1.0 / 1048576.0)
-
-/* The ray's interval through a box, each end widened by BOX_MARGIN; false
- * when a zero direction component leaves the ray outside the box's slab. */
-static bool box_interval(const tbni_bvh_ray *r, const float lo[3], const float hi[3], double *tn_out,
-                         double *tf_out)
+/* The reference: each child's box by tbni_bvh_child_hit_slow. */
+static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
 {
-    double tn = -HUGE_VAL, tf = HUGE_VAL;
-    int k;
-    for (k = 0; k < 3; k++) {
-        double t0, t1;
-        if (r->zero_axes & (1u << k)) {
-            if (r->o[k] < (double)lo[k] || r->o[k] > (double)hi[k])
-                return false;
-            continue;
-        }
-        t0 = ((double)lo[k] - r->o[k]) * r->inv[k];
-        t1 = ((double)hi[k] - r->o[k]) * r->inv[k];
-        if (r->inv[k] < 0.0) {
-            double s = t0;
-            t0 = t1;
-            t1 = s;
-        }
-        tn = t0 > tn ? t0 : tn;
-        tf = t1 < tf ? t1 : tf;
-    }
-    *tn_out = tn - fabs(tn) * BOX_MARGIN;
-    *tf_out = tf + fabs(tf) * BOX_MARGIN;
-    return true;
-}
-
-/* Whether the ray meets the box at some t in [t_lo, t_hi]; *near receives the
- * entry t (widened). Rays with a zero direction component take this path. */
-static bool box_hit_slow(const tbni_bvh_ray *r, const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
-{
-    double tn, tf;
-    if (!box_interval(r, n->lo, n->hi, &tn, &tf) || tn > tf || tf < t_lo || tn > t_hi)
-        return false;
-    *near = tn;
-    return true;
-}
-
-/* The same without branches, for rays with no zero direction component:
- * near[k] and far[k] index the box's six floats (lo then hi) by the sign of
- * the direction. */
-static inline bool box_hit(const tbni_bvh_ray *r, const unsigned near_i[3], const unsigned far_i[3],
-                           const tbni_bvh_node *n, double t_lo, double t_hi, double *near)
-{
-    float b[6]; /* lo[3] then hi[3] */
-    double x0, x1, y0, y1, z0, z1, tn, tf;
-    if (r->zero_axes)
-        return box_hit_slow(r, n, t_lo, t_hi, near);
-    memcpy(b, n, sizeof b);
-    x0 = ((double)b[near_i[0]] - r->o[0]) * r->inv[0];
-    x1 = ((double)b[far_i[0]] - r->o[0]) * r->inv[0];
-    y0 = ((double)b[near_i[1]] - r->o[1]) * r->inv[1];
-    y1 = ((double)b[far_i[1]] - r->o[1]) * r->inv[1];
-    z0 = ((double)b[near_i[2]] - r->o[2]) * r->inv[2];
-    z1 = ((double)b[far_i[2]] - r->o[2]) * r->inv[2];
-    tn = x0 > y0 ? x0 : y0;
-    tn = z0 > tn ? z0 : tn;
-    tf = x1 < y1 ? x1 : y1;
-    tf = z1 < tf ? z1 : tf;
-    tn -= fabs(tn) * BOX_MARGIN;
-    tf += fabs(tf) * BOX_MARGIN;
-    *near = tn;
-    return tn <= tf && tf >= t_lo && tn <= t_hi;
-}
-
-/* A hit counts only where its float t lies in the ray's interval through
- * the triangle's own box (widened as the nodes' are). That rejects the
- * meaningless hits that rounding can give a triangle far smaller than its
- * distance from the ray origin, and, since every node box holds its
- * triangles' boxes, no node around an accepted hit is ever skipped. */
-static bool hit_in_triangle_box(const tbni_bvh_ray *r, const float v[3][3], float t)
-{
-    float lo[3], hi[3];
-    double tn, tf;
-    int k;
-    for (k = 0; k < 3; k++) {
-        float a = v[0][k], b = v[1][k], c = v[2][k];
-        lo[k] = a < b ? a : b;
-        hi[k] = a < b ? b : a;
-        lo[k] = c < lo[k] ? c : lo[k];
-        hi[k] = c > hi[k] ? c : hi[k];
-    }
-    if (!box_interval(r, lo, hi, &tn, &tf))
-        return false;
-    return tn <= (double)t && (double)t <= tf;
-}
-
-typedef struct stack_item {
-    uint32_t node;
-    double near;
-} stack_item;
-
-static int raycast_scalar(const tbni_bvh_view *view, const float origin[3], const float direction[3],
-                          float t_min, float t_max, tbn_hit *hit)
-{
+    const tbni_bvh_view *view = q->view;
     tbni_bvh_ray ray;
-    stack_item stack[TBNI_BVH_MAX_DEPTH + 4];
+    tbni_bvh_stack stack;
+    tbni_bvh_best best;
     size_t sp = 0;
-    uint32_t node = 0, best_id = UINT32_MAX;
-    float best_t = t_max, best_b1 = 0.0f, best_b2 = 0.0f;
-    double near;
-    const tbni_bvh_node *nodes = view->nodes;
-
-    unsigned near_i[3], far_i[3];
-    int k;
+    uint32_t node = 0;
 
     if (view->header.node_count == 0)
         return 0;
-    tbni_bvh_ray_setup(origin, direction, &ray);
-    for (k = 0; k < 3; k++) {
-        near_i[k] = ray.inv[k] < 0.0 ? 3u + (unsigned)k : (unsigned)k;
-        far_i[k] = ray.inv[k] < 0.0 ? (unsigned)k : 3u + (unsigned)k;
-    }
-    if (!box_hit(&ray, near_i, far_i, &nodes[0], (double)t_min, (double)t_max, &near))
-        return 0;
+    tbni_bvh_ray_init(q->origin, q->direction, &ray);
+    best.t = q->t_max;
+    best.id = UINT32_MAX;
+    best.b1 = best.b2 = 0.0f;
     for (;;) {
-        const tbni_bvh_node *n = &nodes[node];
-        if (n->count == 0) {
-            double near0, near1;
-            bool h0 = box_hit(&ray, near_i, far_i, &nodes[n->first], (double)t_min, (double)best_t, &near0);
-            bool h1 = box_hit(&ray, near_i, far_i, &nodes[n->first + 1], (double)t_min, (double)best_t, &near1);
-            if (h0 && h1) {
-                if (near0 <= near1) {
-                    stack[sp].node = n->first + 1;
-                    stack[sp++].near = near1;
-                    node = n->first;
-                } else {
-                    stack[sp].node = n->first;
-                    stack[sp++].near = near0;
-                    node = n->first + 1;
-                }
+        const tbni_bvh_node *n = &view->nodes[node];
+        double near[4];
+        unsigned c, mask = 0;
+        for (c = 0; c < TBNI_BVH_WIDTH; c++)
+            if (tbni_bvh_child_hit_slow(&ray, n, c, (double)q->t_min, (double)best.t, &near[c]))
+                mask |= 1u << c;
+        if (sp + TBNI_BVH_WIDTH > TBNI_BVH_STACK)
+            return 0; /* not a tree tbn_bvh_build made */
+        if (mask) {
+            c = tbni_bvh_order(n, mask, near, &stack, &sp);
+            if (n->count[c] == 0) {
+                node = n->ref[c];
                 continue;
             }
-            if (h0 || h1) {
-                node = h0 ? n->first : n->first + 1;
-                continue;
-            }
-        } else {
-            uint32_t i;
-            for (i = n->first; i < n->first + n->count; i++) {
-                const tbni_bvh_triangle *t = &view->triangles[i];
-                float tt, b1, b2;
-                if (!triangle_test(&ray, (const float(*)[3])t->v, &tt, &b1, &b2))
-                    continue;
-                if (!(tt >= t_min && tt <= best_t) || !isfinite(tt))
-                    continue;
-                if (tt == best_t && t->id >= best_id)
-                    continue;
-                if (!hit_in_triangle_box(&ray, (const float(*)[3])t->v, tt))
-                    continue;
-                best_t = tt;
-                best_id = t->id;
-                best_b1 = b1;
-                best_b2 = b2;
-            }
+            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)n->ref[c], n->count[c], q->t_min, &best);
         }
-        /* Pop the next node still in range. */
+        /* Pop the next child still in range; leaves on the way are tested. */
         for (;;) {
             if (sp == 0)
                 goto done;
             sp--;
-            if (stack[sp].near <= (double)best_t) {
-                node = stack[sp].node;
+            if (!(stack.near[sp] <= (double)best.t))
+                continue;
+            if (stack.count[sp] == 0) {
+                node = stack.ref[sp];
                 break;
             }
+            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)stack.ref[sp], stack.count[sp], q->t_min, &best);
         }
     }
 done:
-    if (best_id == UINT32_MAX)
+    if (best.id == UINT32_MAX)
         return 0;
-    hit->triangle = best_id;
-    hit->t = best_t;
-    hit->b1 = best_b1;
-    hit->b2 = best_b2;
+    hit->triangle = best.id;
+    hit->t = best.t;
+    hit->b1 = best.b1;
+    hit->b2 = best.b2;
     return 1;
 }
 
@@ -685,21 +694,35 @@ int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3]
                         float t_min, float t_max, tbn_hit *hit)
 {
     tbni_bvh_view view;
-    float o[3], d[3];
+    tbni_bvh_query q;
     tbn_hit h;
     int r;
-    (void)level; /* the scalar reference is the only kernel */
     /* A miss, as API users test the result for truth: no error value that
      * reads as a hit. */
     if (!bvh || !origin || !direction || !hit || !tbni_bvh_view_of(bvh, &view))
         return 0;
-    tbni_getf(o, origin, 3);
-    tbni_getf(d, direction, 3);
-    if (!tbni_isfinite3(o) || !tbni_isfinite3(d) || (d[0] == 0.0f && d[1] == 0.0f && d[2] == 0.0f))
+    tbni_getf(q.origin, origin, 3);
+    tbni_getf(q.direction, direction, 3);
+    if (!tbni_isfinite3(q.origin) || !tbni_isfinite3(q.direction) ||
+        (q.direction[0] == 0.0f && q.direction[1] == 0.0f && q.direction[2] == 0.0f))
         return 0;
     if (isnan(t_min) || isnan(t_max) || !(t_min <= t_max))
         return 0;
-    r = raycast_scalar(&view, o, d, t_min, t_max, &h);
+    if (view.header.node_count == 0)
+        return 0;
+    q.view = &view;
+    q.t_min = t_min;
+    q.t_max = t_max;
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: r = tbni_bvh_raycast_kernel_avx2(&q, &h); break;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: r = tbni_bvh_raycast_kernel_sse2(&q, &h); break;
+#endif
+    default: r = raycast_scalar(&q, &h); break;
+    }
     if (r == 1)
         memcpy(hit, &h, sizeof h);
     return r;
