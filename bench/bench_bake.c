@@ -17,11 +17,7 @@
 #include "internal.h"
 #include "../tests/lat_long.h"
 
-typedef struct bake_mesh {
-    float *pos, *nrm, *uv, *tan;
-    uint32_t *idx;
-    size_t nv, ni;
-} bake_mesh;
+typedef mesh_arrays bake_mesh;
 
 static void bumpy_sphere(bake_mesh *m, int seg, int ring, double bump)
 {
@@ -55,15 +51,7 @@ static void bumpy_sphere(bake_mesh *m, int seg, int ring, double bump)
 
 static tbn_mesh mesh_of(const bake_mesh *m)
 {
-    tbn_mesh mesh;
-    memset(&mesh, 0, sizeof mesh);
-    mesh.positions = m->pos;
-    mesh.normals = m->nrm;
-    mesh.texcoords = m->uv;
-    mesh.vertex_count = m->nv;
-    mesh.indices = m->idx;
-    mesh.index_count = m->ni;
-    return mesh;
+    return mesh_arrays_view(m);
 }
 
 static void bake_mesh_free(bake_mesh *m)

@@ -658,36 +658,10 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
                 mask |= 1u << c;
         if (sp + TBNI_BVH_WIDTH > TBNI_BVH_STACK)
             return 0; /* not a tree tbn_bvh_build made */
-        if (mask) {
-            c = tbni_bvh_order(n, mask, near, &stack, &sp);
-            if (n->count[c] == 0) {
-                node = n->ref[c];
-                continue;
-            }
-            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)n->ref[c], n->count[c], q->t_min, &best);
-        }
-        /* Pop the next child still in range; leaves on the way are tested. */
-        for (;;) {
-            if (sp == 0)
-                goto done;
-            sp--;
-            if (!(stack.near[sp] <= (double)best.t))
-                continue;
-            if (stack.count[sp] == 0) {
-                node = stack.ref[sp];
-                break;
-            }
-            tbni_bvh_leaf(&ray, view->records + 10 * (size_t)stack.ref[sp], stack.count[sp], q->t_min, &best);
-        }
+        if (!tbni_bvh_advance(view, n, mask, near, &ray, q->t_min, tbni_bvh_leaf, &stack, &sp, &best, &node))
+            break;
     }
-done:
-    if (best.id == UINT32_MAX)
-        return 0;
-    hit->triangle = best.id;
-    hit->t = best.t;
-    hit->b1 = best.b1;
-    hit->b2 = best.b2;
-    return 1;
+    return tbni_bvh_report(&best, hit);
 }
 
 int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3], const float direction[3],

@@ -361,4 +361,53 @@ static inline unsigned tbni_bvh_order(const tbni_bvh_node *n, unsigned mask, con
     return idx[0];
 }
 
+/* A leaf test: tbni_bvh_leaf, or a kernel's. */
+typedef void (*tbni_bvh_leaf_fn)(const tbni_bvh_ray *ray, const float *blk, uint32_t count, float t_min,
+                                 tbni_bvh_best *best);
+
+/* The traversal's step after node n's boxes were tested (mask, near), shared
+ * by the reference and the kernels: the nearest child hit is entered, or
+ * tested with leaf when it is a leaf; then the waiting children are popped,
+ * those out of range dropped and leaves tested, until an inner node is
+ * reached (*node, true) or none is left (false). Always inlined, so that a
+ * kernel's leaf test is called directly. */
+static TBNI_ALWAYS_INLINE bool tbni_bvh_advance(const tbni_bvh_view *view, const tbni_bvh_node *n, unsigned mask,
+                                                const double near[4], const tbni_bvh_ray *ray, float t_min,
+                                                tbni_bvh_leaf_fn leaf, tbni_bvh_stack *stack, size_t *sp,
+                                                tbni_bvh_best *best, uint32_t *node)
+{
+    if (mask) {
+        unsigned c = tbni_bvh_order(n, mask, near, stack, sp);
+        if (n->count[c] == 0) {
+            *node = n->ref[c];
+            return true;
+        }
+        leaf(ray, view->records + 10 * (size_t)n->ref[c], n->count[c], t_min, best);
+    }
+    for (;;) {
+        if (*sp == 0)
+            return false;
+        (*sp)--;
+        if (!(stack->near[*sp] <= (double)best->t))
+            continue;
+        if (stack->count[*sp] == 0) {
+            *node = stack->ref[*sp];
+            return true;
+        }
+        leaf(ray, view->records + 10 * (size_t)stack->ref[*sp], stack->count[*sp], t_min, best);
+    }
+}
+
+/* The query's answer from the best hit: 1 and *hit, or 0. */
+static inline int tbni_bvh_report(const tbni_bvh_best *best, tbn_hit *hit)
+{
+    if (best->id == UINT32_MAX)
+        return 0;
+    hit->triangle = best->id;
+    hit->t = best->t;
+    hit->b1 = best->b1;
+    hit->b2 = best->b2;
+    return 1;
+}
+
 #endif /* TBN_BVH_INTERNAL_H */

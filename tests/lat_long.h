@@ -1,8 +1,9 @@
 /*
- * A latitude-longitude grid over the unit sphere, shared by the bake's tests
- * and its bench: (seg + 1) x (ring + 1) vertices, row i (0 at the north
- * pole) and column j (the seam's column doubled, so UVs can run from 0 to
- * 1), and its triangles. No test framework needed.
+ * Meshes of the bake's tests and bench: a mesh's arrays as one struct, and a
+ * latitude-longitude grid over the unit sphere, (seg + 1) x (ring + 1)
+ * vertices, row i (0 at the north pole) and column j (the seam's column
+ * doubled, so UVs can run from 0 to 1), and its triangles. No test framework
+ * needed.
  */
 #ifndef TBN_TEST_LAT_LONG_H
 #define TBN_TEST_LAT_LONG_H
@@ -10,6 +11,31 @@
 #include <math.h>
 #include <stddef.h>
 #include <stdint.h>
+#include <string.h>
+
+#include "tbn.h"
+
+/* A mesh's arrays, owned by whoever filled them; tan holds one tangent a
+ * corner (tbn_mikk_tangents) or NULL. */
+typedef struct mesh_arrays {
+    float *pos, *nrm, *uv, *tan;
+    uint32_t *idx;
+    size_t nv, ni;
+} mesh_arrays;
+
+/* The arrays as a tbn_mesh: packed, indexed. */
+static inline tbn_mesh mesh_arrays_view(const mesh_arrays *m)
+{
+    tbn_mesh mesh;
+    memset(&mesh, 0, sizeof mesh);
+    mesh.positions = m->pos;
+    mesh.normals = m->nrm;
+    mesh.texcoords = m->uv;
+    mesh.vertex_count = m->nv;
+    mesh.indices = m->idx;
+    mesh.index_count = m->ni;
+    return mesh;
+}
 
 /* The unit direction of vertex (i, j); the poles exactly on the axis. */
 static inline void lat_long_direction(int seg, int ring, int i, int j, double u[3])

@@ -12,23 +12,11 @@
 
 /* ---- Meshes built here ---- */
 
-typedef struct test_mesh {
-    float *pos, *nrm, *uv, *tan; /* tan: one per corner (tbn_mikk_tangents) */
-    uint32_t *idx;
-    size_t nv, ni;
-} test_mesh;
+typedef mesh_arrays test_mesh;
 
 static tbn_mesh mesh_of(const test_mesh *m)
 {
-    tbn_mesh mesh;
-    memset(&mesh, 0, sizeof mesh);
-    mesh.positions = m->pos;
-    mesh.normals = m->nrm;
-    mesh.texcoords = m->uv;
-    mesh.vertex_count = m->nv;
-    mesh.indices = m->idx;
-    mesh.index_count = m->ni;
-    return mesh;
+    return mesh_arrays_view(m);
 }
 
 static void mesh_alloc(test_mesh *m, size_t nv, size_t ni)

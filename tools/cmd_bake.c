@@ -282,9 +282,9 @@ static int image_alloc(tbn_image *image, uint32_t size, tbn_format format, const
 
 /* A normal map's rows as PNG rows: two-channel maps get a blue of 0. */
 typedef struct map_rows {
+    bake_job *job; /* first, as in every rows context: written_row reads it */
     const tbn_image *image;
     unsigned stored, png, sample_bytes;
-    bake_job *job;
 } map_rows;
 
 static const unsigned char *map_source(void *context, uint32_t y, unsigned char *buffer)
@@ -304,10 +304,12 @@ static const unsigned char *map_source(void *context, uint32_t y, unsigned char 
     return buffer;
 }
 
+/* The progress of any output's rows: every rows context starts with its
+ * job. */
 static void written_row(void *context, uint32_t rows)
 {
     (void)rows;
-    cli_progress_add(&((map_rows *)context)->job->progress, 1);
+    cli_progress_add(&(*(bake_job **)context)->progress, 1);
 }
 
 /* Opens path, writes it through write, commits it: one output pending at a
@@ -343,7 +345,6 @@ static int write_map(void *context, FILE *file, const char *path, char *error, s
 typedef struct displacement_rows {
     bake_job *job;
     double lo, hi;
-    map_rows progress; /* for written_row */
 } displacement_rows;
 
 static const unsigned char *displacement_source(void *context, uint32_t y, unsigned char *buffer)
@@ -358,12 +359,6 @@ static const unsigned char *displacement_source(void *context, uint32_t y, unsig
         memcpy(buffer + 2 * x, &v, 2);
     }
     return buffer;
-}
-
-static void displacement_row(void *context, uint32_t rows)
-{
-    (void)rows;
-    cli_progress_add(&((displacement_rows *)context)->job->progress, 1);
 }
 
 static int write_displacement(void *context, FILE *file, const char *path, char *error, size_t error_size)
@@ -391,7 +386,7 @@ static int write_displacement(void *context, FILE *file, const char *path, char 
     layout.height = image->height;
     layout.channels = 1;
     layout.bit_depth = 16;
-    return cli_png_write_text(file, path, &layout, texts, 2, displacement_source, d, displacement_row, error,
+    return cli_png_write_text(file, path, &layout, texts, 2, displacement_source, d, written_row, error,
                               error_size);
 }
 
@@ -427,12 +422,6 @@ static const unsigned char *misses_source(void *context, uint32_t y, unsigned ch
     return buffer;
 }
 
-static void misses_row(void *context, uint32_t rows)
-{
-    (void)rows;
-    cli_progress_add(&((misses_rows *)context)->job->progress, 1);
-}
-
 static int write_misses(void *context, FILE *file, const char *path, char *error, size_t error_size)
 {
     misses_rows *m = (misses_rows *)context;
@@ -441,7 +430,7 @@ static int write_misses(void *context, FILE *file, const char *path, char *error
     layout.height = m->job->misses.height;
     layout.channels = 3;
     layout.bit_depth = 8;
-    return cli_png_write(file, path, &layout, misses_source, m, misses_row, error, error_size);
+    return cli_png_write(file, path, &layout, misses_source, m, written_row, error, error_size);
 }
 
 /* ---- The command ---- */
