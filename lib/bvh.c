@@ -646,9 +646,7 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
     if (view->header.node_count == 0)
         return 0;
     tbni_bvh_ray_init(q->origin, q->direction, &ray);
-    best.t = q->t_max;
-    best.id = UINT32_MAX;
-    best.b1 = best.b2 = 0.0f;
+    tbni_bvh_best_init(&best, q->t_max);
     for (;;) {
         const tbni_bvh_node *n = &view->nodes[node];
         double near[4];

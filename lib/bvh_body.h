@@ -136,9 +136,7 @@ KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *
     }
     kr.margin = D_SET1(TBNI_BVH_BOX_MARGIN);
     kr.abs_mask = D_SET1(abs_mask);
-    best.t = q->t_max;
-    best.id = UINT32_MAX;
-    best.b1 = best.b2 = 0.0f;
+    tbni_bvh_best_init(&best, q->t_max);
     for (;;) {
         const tbni_bvh_node *n = &view->nodes[node];
         double near[4];

@@ -361,6 +361,14 @@ static inline unsigned tbni_bvh_order(const tbni_bvh_node *n, unsigned mask, con
     return idx[0];
 }
 
+/* No hit yet, over [t_min, t_max]. */
+static inline void tbni_bvh_best_init(tbni_bvh_best *best, float t_max)
+{
+    best->t = t_max;
+    best->id = UINT32_MAX;
+    best->b1 = best->b2 = 0.0f;
+}
+
 /* A leaf test: tbni_bvh_leaf, or a kernel's. */
 typedef void (*tbni_bvh_leaf_fn)(const tbni_bvh_ray *ray, const float *blk, uint32_t count, float t_min,
                                  tbni_bvh_best *best);

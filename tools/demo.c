@@ -602,31 +602,18 @@ done:
 #define BAKE_MAP_H 512u
 #define BAKE_AMPLITUDE 0.05
 
-typedef struct bake_mesh {
-    float *positions, *normals, *texcoords;
-    uint32_t *indices;
-    size_t vertex_count, index_count;
-} bake_mesh;
+/* The bake's meshes are arrays of the sphere's shape (their segment counts
+ * unused). */
+typedef sphere_mesh bake_mesh;
 
 static void bake_mesh_free(bake_mesh *m)
 {
-    free(m->positions);
-    free(m->normals);
-    free(m->texcoords);
-    free(m->indices);
+    sphere_free(m);
 }
 
 static tbn_mesh bake_mesh_view(const bake_mesh *m)
 {
-    tbn_mesh mesh;
-    memset(&mesh, 0, sizeof mesh);
-    mesh.positions = m->positions;
-    mesh.normals = m->normals;
-    mesh.texcoords = m->texcoords;
-    mesh.vertex_count = m->vertex_count;
-    mesh.indices = m->indices;
-    mesh.index_count = m->index_count;
-    return mesh;
+    return sphere_as_tbn(m, m->positions);
 }
 
 /* A lattice value from a full avalanche of the three coordinates, so that
