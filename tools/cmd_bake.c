@@ -224,33 +224,17 @@ static int bake_rows(void *context, uint32_t row_begin, uint32_t row_end)
 
 /* ---- Outputs ---- */
 
-static size_t format_bytes(tbn_format format)
-{
-    switch (format) {
-    case TBN_FORMAT_R8: return 1;
-    case TBN_FORMAT_R16: return 2;
-    case TBN_FORMAT_R32F: return 4;
-    case TBN_FORMAT_RG8: return 2;
-    case TBN_FORMAT_RG16: return 4;
-    case TBN_FORMAT_RGB8: return 3;
-    case TBN_FORMAT_RGBA8: return 4;
-    case TBN_FORMAT_RGB16: return 6;
-    case TBN_FORMAT_RGBA16: return 8;
-    case TBN_FORMAT_RGB32F: return 12;
-    }
-    return 0;
-}
-
 /* An image of format, every texel the codes of vector (x, y, z) (-1 to 1,
  * or 0 for a channel blank) and alpha 0: what texels that no triangle
  * reaches keep. */
 static int image_alloc(tbn_image *image, uint32_t size, tbn_format format, const double fill[3])
 {
-    size_t bytes = format_bytes(format), n = (size_t)size * size, i;
     unsigned channels = (unsigned)(format == TBN_FORMAT_RG8 || format == TBN_FORMAT_RG16 ? 2
                                    : format == TBN_FORMAT_RGBA8 || format == TBN_FORMAT_RGBA16 ? 4
-                                   : format == TBN_FORMAT_R32F ? 1 : 3);
+                                   : format == TBN_FORMAT_R32F || format == TBN_FORMAT_R8 ? 1 : 3);
     int wide = format == TBN_FORMAT_RG16 || format == TBN_FORMAT_RGB16 || format == TBN_FORMAT_RGBA16;
+    size_t component = format == TBN_FORMAT_R32F || format == TBN_FORMAT_RGB32F ? 4 : wide ? 2 : 1;
+    size_t bytes = channels * component, n = (size_t)size * size, i;
     unsigned char texel[16];
     unsigned c;
     memset(image, 0, sizeof *image);
