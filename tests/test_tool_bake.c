@@ -250,6 +250,21 @@ START_TEST(tilted_plane_colour_and_height)
         ck_assert_msg(strstr(out, "0 of 256 texels missed") != NULL, "%s", out);
         ck_assert_msg(strstr(out, range) != NULL || strstr(out, "displacement from") != NULL, "%s", out);
     }
+    /* --supersample 4: 16 rays a texel, all on the one tilted face, so the
+     * same colours; the heights, linear in the row, average to the centre's. */
+    {
+        cli_pixels ss;
+        float exr_ss[S * S];
+        ck_assert_int_eq(run_tool("bake --high tilt.obj --low low.obj --size 16 --front 0.5 --rear 0.5 "
+                                  "--supersample 4 -o ss.png --displacement ss.exr -q"), 0);
+        read_map("ss.png", &ss, 3, 8);
+        read_exr("ss.exr", exr_ss, S, S);
+        ck_assert(memcmp(ss.data, up.data, 3 * S * S) == 0);
+        for (y = 0; y < S; y++)
+            for (x = 0; x < S; x++)
+                ck_assert_double_eq_tol(exr_ss[y * S + x], tilted_height(y), 1e-6);
+        cli_pixels_free(&ss);
+    }
     /* An independent reader when the machine has one (OpenEXR's own tools). */
     if (system("command -v exrheader >/dev/null 2>&1") == 0) {
         char command[1024];
