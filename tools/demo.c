@@ -105,6 +105,17 @@ static void sphere_point(double u, double v, float out[3])
     out[2] = (float)(sin(theta) * cos(phi));
 }
 
+/* The four arrays of m->vertex_count vertices and m->index_count indices;
+ * -1 when one cannot be had (sphere_free frees what was). */
+static int sphere_alloc(sphere_mesh *m)
+{
+    m->positions = (float *)malloc(m->vertex_count * 3 * sizeof(float));
+    m->normals = (float *)malloc(m->vertex_count * 3 * sizeof(float));
+    m->texcoords = (float *)malloc(m->vertex_count * 2 * sizeof(float));
+    m->indices = (uint32_t *)malloc(m->index_count * sizeof(uint32_t));
+    return m->positions && m->normals && m->texcoords && m->indices ? 0 : -1;
+}
+
 static int sphere_build(sphere_mesh *m, unsigned segments_u, unsigned segments_v)
 {
     unsigned i, j;
@@ -113,11 +124,7 @@ static int sphere_build(sphere_mesh *m, unsigned segments_u, unsigned segments_v
     m->segments_v = segments_v;
     m->vertex_count = (size_t)(segments_u + 1) * (segments_v + 1);
     m->index_count = (size_t)segments_u * segments_v * 6;
-    m->positions = (float *)malloc(m->vertex_count * 3 * sizeof(float));
-    m->normals = (float *)malloc(m->vertex_count * 3 * sizeof(float));
-    m->texcoords = (float *)malloc(m->vertex_count * 2 * sizeof(float));
-    m->indices = (uint32_t *)malloc(m->index_count * sizeof(uint32_t));
-    if (!m->positions || !m->normals || !m->texcoords || !m->indices)
+    if (sphere_alloc(m) != 0)
         return -1;
     for (j = 0; j <= segments_v; j++)
         for (i = 0; i <= segments_u; i++) {
@@ -741,11 +748,7 @@ static int bake_build_low(bake_mesh *m, unsigned segments, unsigned rings)
     memset(m, 0, sizeof *m);
     m->vertex_count = ring_vertices + 2 * (size_t)segments;
     m->index_count = (size_t)6 * segments * (inner - 1) + 6 * segments;
-    m->positions = (float *)malloc(m->vertex_count * 3 * sizeof(float));
-    m->normals = (float *)malloc(m->vertex_count * 3 * sizeof(float));
-    m->texcoords = (float *)malloc(m->vertex_count * 2 * sizeof(float));
-    m->indices = (uint32_t *)malloc(m->index_count * sizeof(uint32_t));
-    if (!m->positions || !m->normals || !m->texcoords || !m->indices)
+    if (sphere_alloc(m) != 0)
         return -1;
     for (v = 0; v < m->vertex_count; v++) {
         double d[3], u;
