@@ -176,12 +176,13 @@ typedef struct bake_output {
 typedef struct bake_job {
     tbni_surface low;
     tbni_mesh high;
-    const void *bvh;
+    tbni_bvh_view bvh;
+    tbni_bvh_kernel_fn cast;
     const tbn_texel *texels;
     uint32_t width, height;
     bake_output tangent, object, displacement, miss;
     bool has_tangent, has_object, has_displacement, has_miss;
-    double front, rear;
+    double front;
     float t_max;
     bool smooth;
     double green;              /* -1 for TBN_GREEN_UP: the stored y is -y */
@@ -320,8 +321,8 @@ static void cast_ray(const bake_job *job, const low_triangle *lt, float b1, floa
         origin[k] = (float)o[k];
         direction[k] = (float)-d[k];
     }
-    if (tbni_isfinite3(origin) && tbni_bvh_raycast_at(TBNI_LEVEL_BEST, job->bvh, origin, direction, 0.0f,
-                                                      job->t_max, &hit)) {
+    if (tbni_isfinite3(origin) &&
+        tbni_bvh_cast(&job->bvh, job->cast, origin, direction, 0.0f, job->t_max, &hit)) {
         double hn[3];
         if (hit_normal(job, &hit, hn)) {
             double v[3], hit_p[3], disp = 0.0;
@@ -520,7 +521,6 @@ static tbn_status prepare(const tbn_surface *low, const tbn_texel *texels, const
                           const tbn_bake_options *options, tbn_image *const images[ROLE_COUNT], uint32_t row_begin,
                           uint32_t row_end, bake_job *job)
 {
-    tbni_bvh_view view;
     tbn_status status;
     double diagonal = 0.0, front, rear;
     int k;
@@ -549,7 +549,7 @@ static tbn_status prepare(const tbn_surface *low, const tbn_texel *texels, const
                                        &job->high);
     if (status != TBN_OK)
         return status;
-    if (!tbni_bvh_view_of(bvh, &view) || (size_t)view.header.mesh_triangles != job->high.triangle_count)
+    if (!tbni_bvh_view_of(bvh, &job->bvh) || (size_t)job->bvh.header.mesh_triangles != job->high.triangle_count)
         return TBN_E_RANGE;
     if (tbni_texel_rows_check(texels, job->width, job->height, row_begin, row_end) != TBN_OK)
         return TBN_E_RANGE;
@@ -558,18 +558,17 @@ static tbn_status prepare(const tbn_surface *low, const tbn_texel *texels, const
     if (status != TBN_OK)
         return status;
 
-    if (view.header.lo[0] <= view.header.hi[0]) {
+    if (job->bvh.header.lo[0] <= job->bvh.header.hi[0]) {
         double e[3];
         for (k = 0; k < 3; k++)
-            e[k] = (double)view.header.hi[k] - (double)view.header.lo[k];
+            e[k] = (double)job->bvh.header.hi[k] - (double)job->bvh.header.lo[k];
         diagonal = tbni_length3d(e);
     }
     front = options->max_front > 0.0f ? (double)options->max_front : 0.01 * diagonal;
     rear = options->max_rear > 0.0f ? (double)options->max_rear : 0.01 * diagonal;
     job->front = front;
-    job->rear = rear;
     job->t_max = (float)(front + rear);
-    job->bvh = bvh;
+    job->cast = tbni_bvh_kernel_of(TBNI_LEVEL_BEST);
     job->smooth = options->smooth != 0;
     job->green = options->green == TBN_GREEN_UP ? -1.0 : 1.0;
     job->supersample = options->supersample;

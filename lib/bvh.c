@@ -662,17 +662,26 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
     return tbni_bvh_report(&best, hit);
 }
 
-int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3], const float direction[3],
-                        float t_min, float t_max, tbn_hit *hit)
+tbni_bvh_kernel_fn tbni_bvh_kernel_of(tbni_level level)
 {
-    tbni_bvh_view view;
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: return tbni_bvh_raycast_kernel_avx2;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: return tbni_bvh_raycast_kernel_sse2;
+#endif
+    default: return raycast_scalar;
+    }
+}
+
+int tbni_bvh_cast(const tbni_bvh_view *view, tbni_bvh_kernel_fn kernel, const float origin[3],
+                  const float direction[3], float t_min, float t_max, tbn_hit *hit)
+{
     tbni_bvh_query q;
     tbn_hit h;
     int r;
-    /* A miss, as API users test the result for truth: no error value that
-     * reads as a hit. */
-    if (!bvh || !origin || !direction || !hit || !tbni_bvh_view_of(bvh, &view))
-        return 0;
     tbni_getf(q.origin, origin, 3);
     tbni_getf(q.direction, direction, 3);
     if (!tbni_isfinite3(q.origin) || !tbni_isfinite3(q.direction) ||
@@ -680,24 +689,26 @@ int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3]
         return 0;
     if (isnan(t_min) || isnan(t_max) || !(t_min <= t_max))
         return 0;
-    if (view.header.node_count == 0)
+    if (view->header.node_count == 0)
         return 0;
-    q.view = &view;
+    q.view = view;
     q.t_min = t_min;
     q.t_max = t_max;
-    switch (tbni_level_have(level)) {
-#if defined(TBNI_AVX2)
-    case TBNI_LEVEL_AVX512:
-    case TBNI_LEVEL_AVX2: r = tbni_bvh_raycast_kernel_avx2(&q, &h); break;
-#endif
-#if defined(TBNI_SSE2)
-    case TBNI_LEVEL_SSE2: r = tbni_bvh_raycast_kernel_sse2(&q, &h); break;
-#endif
-    default: r = raycast_scalar(&q, &h); break;
-    }
+    r = kernel(&q, &h);
     if (r == 1)
         memcpy(hit, &h, sizeof h);
     return r;
+}
+
+int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3], const float direction[3],
+                        float t_min, float t_max, tbn_hit *hit)
+{
+    tbni_bvh_view view;
+    /* A miss, as API users test the result for truth: no error value that
+     * reads as a hit. */
+    if (!bvh || !origin || !direction || !hit || !tbni_bvh_view_of(bvh, &view))
+        return 0;
+    return tbni_bvh_cast(&view, tbni_bvh_kernel_of(level), origin, direction, t_min, t_max, hit);
 }
 
 int tbn_bvh_raycast(const void *bvh, const float origin[3], const float direction[3], float t_min, float t_max,

@@ -14,15 +14,6 @@
 
 #define DW (W / 2)
 
-/* W / 2 floats at p (any alignment) widened to doubles. */
-KFN vd load_f_to_d(const float *p)
-{
-    float t[W];
-    memset(t, 0, sizeof t);
-    memcpy(t, p, DW * sizeof(float));
-    return F_TO_D_LO(F_LOADU(t));
-}
-
 typedef struct kray {
     vd o[3], inv[3], margin, abs_mask;
     unsigned near_off[3], far_off[3];
@@ -35,12 +26,12 @@ KFN unsigned node_hits(const kray *r, const tbni_bvh_node *n, double t_lo, doubl
     const vd lo = D_SET1(t_lo), hi = D_SET1(t_hi);
     unsigned mask = 0, h;
     for (h = 0; h < 4; h += DW) {
-        vd x0 = D_MUL(D_SUB(load_f_to_d(n->box + r->near_off[0] + h), r->o[0]), r->inv[0]);
-        vd x1 = D_MUL(D_SUB(load_f_to_d(n->box + r->far_off[0] + h), r->o[0]), r->inv[0]);
-        vd y0 = D_MUL(D_SUB(load_f_to_d(n->box + r->near_off[1] + h), r->o[1]), r->inv[1]);
-        vd y1 = D_MUL(D_SUB(load_f_to_d(n->box + r->far_off[1] + h), r->o[1]), r->inv[1]);
-        vd z0 = D_MUL(D_SUB(load_f_to_d(n->box + r->near_off[2] + h), r->o[2]), r->inv[2]);
-        vd z1 = D_MUL(D_SUB(load_f_to_d(n->box + r->far_off[2] + h), r->o[2]), r->inv[2]);
+        vd x0 = D_MUL(D_SUB(D_LOAD_F(n->box + r->near_off[0] + h), r->o[0]), r->inv[0]);
+        vd x1 = D_MUL(D_SUB(D_LOAD_F(n->box + r->far_off[0] + h), r->o[0]), r->inv[0]);
+        vd y0 = D_MUL(D_SUB(D_LOAD_F(n->box + r->near_off[1] + h), r->o[1]), r->inv[1]);
+        vd y1 = D_MUL(D_SUB(D_LOAD_F(n->box + r->far_off[1] + h), r->o[1]), r->inv[1]);
+        vd z0 = D_MUL(D_SUB(D_LOAD_F(n->box + r->near_off[2] + h), r->o[2]), r->inv[2]);
+        vd z1 = D_MUL(D_SUB(D_LOAD_F(n->box + r->far_off[2] + h), r->o[2]), r->inv[2]);
         /* max(a, b) is a > b ? a : b and min(a, b) a < b ? a : b, lane by
          * lane: the reference's values, its operands in another order
          * changing at most the sign of a zero. */
@@ -67,15 +58,15 @@ KFN void leaf_hits(const tbni_bvh_ray *ray, const float *blk, uint32_t count, fl
     uint32_t i;
     for (i = 0; i < count; i += DW) {
         const float *p = blk + i;
-        vd az = D_SUB(load_f_to_d(p + kz * count), oz);
-        vd bz = D_SUB(load_f_to_d(p + (3 + kz) * count), oz);
-        vd cz = D_SUB(load_f_to_d(p + (6 + kz) * count), oz);
-        vd ax = D_SUB(D_SUB(load_f_to_d(p + kx * count), ox), D_MUL(sx, az));
-        vd ay = D_SUB(D_SUB(load_f_to_d(p + ky * count), oy), D_MUL(sy, az));
-        vd bx = D_SUB(D_SUB(load_f_to_d(p + (3 + kx) * count), ox), D_MUL(sx, bz));
-        vd by = D_SUB(D_SUB(load_f_to_d(p + (3 + ky) * count), oy), D_MUL(sy, bz));
-        vd cx = D_SUB(D_SUB(load_f_to_d(p + (6 + kx) * count), ox), D_MUL(sx, cz));
-        vd cy = D_SUB(D_SUB(load_f_to_d(p + (6 + ky) * count), oy), D_MUL(sy, cz));
+        vd az = D_SUB(D_LOAD_F(p + kz * count), oz);
+        vd bz = D_SUB(D_LOAD_F(p + (3 + kz) * count), oz);
+        vd cz = D_SUB(D_LOAD_F(p + (6 + kz) * count), oz);
+        vd ax = D_SUB(D_SUB(D_LOAD_F(p + kx * count), ox), D_MUL(sx, az));
+        vd ay = D_SUB(D_SUB(D_LOAD_F(p + ky * count), oy), D_MUL(sy, az));
+        vd bx = D_SUB(D_SUB(D_LOAD_F(p + (3 + kx) * count), ox), D_MUL(sx, bz));
+        vd by = D_SUB(D_SUB(D_LOAD_F(p + (3 + ky) * count), oy), D_MUL(sy, bz));
+        vd cx = D_SUB(D_SUB(D_LOAD_F(p + (6 + kx) * count), ox), D_MUL(sx, cz));
+        vd cy = D_SUB(D_SUB(D_LOAD_F(p + (6 + ky) * count), oy), D_MUL(sy, cz));
         vd u = D_SUB(D_MUL(cx, by), D_MUL(cy, bx));
         vd v = D_SUB(D_MUL(ax, cy), D_MUL(ay, cx));
         vd w = D_SUB(D_MUL(bx, ay), D_MUL(by, ax));
@@ -83,9 +74,11 @@ KFN void leaf_hits(const tbni_bvh_ray *ray, const float *blk, uint32_t count, fl
         vd pos = D_OR(D_OR(D_CMPLT(zero, u), D_CMPLT(zero, v)), D_CMPLT(zero, w));
         unsigned n = count - i < DW ? (unsigned)(count - i) : DW, b;
         unsigned mask = (unsigned)D_MOVEMASK(D_ANDNOT(D_AND(neg, pos), D_CMPLE(zero, zero))) & ((1u << n) - 1u);
-        for (b = 0; mask >> b; b++)
-            if ((mask >> b) & 1u)
-                tbni_bvh_try(ray, blk, count, i + b, t_min, best);
+        while (mask) {
+            b = tbni_lowest_bit4[mask];
+            mask &= mask - 1u;
+            tbni_bvh_try(ray, blk, count, i + b, t_min, best);
+        }
     }
 }
 

@@ -127,6 +127,17 @@ typedef struct tbni_bvh_query {
     float t_min, t_max;
 } tbni_bvh_query;
 
+typedef int (*tbni_bvh_kernel_fn)(const tbni_bvh_query *q, tbn_hit *hit);
+
+/* The traversal of the highest level at most `level` that runs here. */
+tbni_bvh_kernel_fn tbni_bvh_kernel_of(tbni_level level);
+
+/* A ray on a view already checked: tbni_bvh_raycast_at without the BVH's
+ * checks, through the kernel chosen once (tbni_bvh_kernel_of). The ray is
+ * checked as there. */
+int tbni_bvh_cast(const tbni_bvh_view *view, tbni_bvh_kernel_fn kernel, const float origin[3],
+                  const float direction[3], float t_min, float t_max, tbn_hit *hit);
+
 #define TBNI_BVH_KERNELS(isa) int tbni_bvh_raycast_kernel_##isa(const tbni_bvh_query *q, tbn_hit *hit);
 #if defined(TBNI_SSE2)
 TBNI_BVH_KERNELS(sse2)
@@ -289,10 +300,17 @@ typedef struct tbni_bvh_best {
 /* Triangle i of the leaf at blk (of count): corners and index. */
 static inline void tbni_bvh_record(const float *blk, uint32_t count, uint32_t i, float v[3][3], uint32_t *id)
 {
-    unsigned q;
-    for (q = 0; q < 9; q++)
-        v[q / 3][q % 3] = blk[q * count + i];
-    memcpy(id, blk + 9 * count + i, sizeof *id);
+    const float *p = blk + i;
+    v[0][0] = p[0];
+    v[0][1] = p[count];
+    v[0][2] = p[2 * count];
+    v[1][0] = p[3 * count];
+    v[1][1] = p[4 * count];
+    v[1][2] = p[5 * count];
+    v[2][0] = p[6 * count];
+    v[2][1] = p[7 * count];
+    v[2][2] = p[8 * count];
+    memcpy(id, p + 9 * count, sizeof *id);
 }
 
 /* One triangle against the ray. Which hit is kept depends only on the set
@@ -326,6 +344,9 @@ static inline void tbni_bvh_leaf(const tbni_bvh_ray *ray, const float *blk, uint
         tbni_bvh_try(ray, blk, count, i, t_min, best);
 }
 
+/* The lowest bit set of a non-zero 4-bit mask, without branches. */
+static const unsigned char tbni_lowest_bit4[16] = { 0, 0, 1, 0, 2, 0, 1, 0, 3, 0, 1, 0, 2, 0, 1, 0 };
+
 /* The children waiting to be visited, with their widened entry t; one
  * array per field, so that each is written and read at its own width. */
 typedef struct tbni_bvh_stack {
@@ -341,7 +362,7 @@ static inline unsigned tbni_bvh_order(const tbni_bvh_node *n, unsigned mask, con
 {
     unsigned idx[4], m = 0, c, i;
     if ((mask & (mask - 1u)) == 0)
-        return mask & 1u ? 0u : mask & 2u ? 1u : mask & 4u ? 2u : 3u;
+        return tbni_lowest_bit4[mask];
     for (c = 0; c < 4; c++) {
         if (!((mask >> c) & 1u))
             continue;

@@ -89,6 +89,8 @@ typedef __m256d vd;
 #define D_CMPLT(a, b) _mm256_cmp_pd((a), (b), _CMP_LT_OQ)
 #define F_TO_D_LO(v) _mm256_cvtps_pd(_mm256_castps256_ps128(v))
 #define F_TO_D_HI(v) _mm256_cvtps_pd(_mm256_extractf128_ps((v), 1))
+/* W / 2 floats at p (any alignment), widened. */
+#define D_LOAD_F(p) _mm256_cvtps_pd(_mm_loadu_ps(p))
 
 #define D_CMPGE(a, b) _mm256_cmp_pd((a), (b), _CMP_GE_OQ)
 #define D_MOVEMASK _mm256_movemask_pd

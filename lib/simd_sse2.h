@@ -93,6 +93,8 @@ typedef __m128d vd;  /* W / 2 doubles */
 /* Lanes 0 .. W/2 - 1 and W/2 .. W - 1 of a float vector, widened. */
 #define F_TO_D_LO(v) _mm_cvtps_pd(v)
 #define F_TO_D_HI(v) _mm_cvtps_pd(_mm_movehl_ps((v), (v)))
+/* W / 2 floats at p (any alignment), widened. */
+#define D_LOAD_F(p) _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64((const __m128i *)(const void *)(p))))
 
 #define D_CMPGE _mm_cmpge_pd
 #define D_MOVEMASK _mm_movemask_pd
