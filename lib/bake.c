@@ -178,6 +178,7 @@ typedef struct bake_job {
     tbni_mesh high;
     tbni_bvh_view bvh;
     tbni_bvh_kernel_fn cast;
+    tbni_bvh_kernel2_fn cast2;
     const tbn_texel *texels;
     uint32_t width, height;
     bake_output tangent, object, displacement, miss;
@@ -289,63 +290,103 @@ static bool hit_normal(const bake_job *job, const tbn_hit *hit, double n[3])
     }
 }
 
-/* One ray at (b1, b2) of the texel's triangle, added to sum. */
-static void cast_ray(const bake_job *job, const low_triangle *lt, float b1, float b2, texel_sum *sum)
+/* A ray of the bake between its set-up and its result: where it starts on
+ * the low surface, and the ray itself. */
+typedef struct bake_ray {
+    const low_triangle *lt;
+    float b1, b2;
+    double p[3], n[3];
+    float origin[3], direction[3];
+    bool surface;  /* the low surface has a position and a normal here */
+    bool castable; /* ... and the ray's origin is finite */
+} bake_ray;
+
+/* The ray at (b1, b2) of lt's triangle. Nothing is added to a sum yet, so
+ * that the rays of a texel add up in their order whatever is cast with
+ * them. */
+static void ray_begin(const bake_job *job, const low_triangle *lt, float b1, float b2, bake_ray *ray)
 {
     const tbni_corners *c = &lt->corners;
-    double w[3], p[3], n[3], d[3], o[3];
-    float origin[3], direction[3];
-    tbn_hit hit;
+    double w[3], d[3];
     int k;
-    bool missed = true;
+    ray->lt = lt;
+    ray->b1 = b1;
+    ray->b2 = b2;
     w[1] = (double)b1;
     w[2] = (double)b2;
     w[0] = 1.0 - w[1] - w[2];
+    interpolate3(w, &c->n[0][0], ray->n);
+    interpolate3(w, &c->p[0][0], ray->p);
+    ray->surface = tbni_normalize_fast_d(ray->n) && isfinite(ray->p[0] + ray->p[1] + ray->p[2]);
+    ray->castable = false;
+    if (!ray->surface)
+        return;
+    memcpy(d, ray->n, sizeof d);
+    if (job->ray_normals) {
+        interpolate3(w, &lt->ray_normal[0][0], d);
+        if (!tbni_normalize_fast_d(d))
+            memcpy(d, ray->n, sizeof d);
+    }
+    for (k = 0; k < 3; k++) {
+        ray->origin[k] = (float)(ray->p[k] + job->front * d[k]);
+        ray->direction[k] = (float)-d[k];
+    }
+    ray->castable = tbni_isfinite3(ray->origin);
+}
+
+/* The ray's result (hit NULL: a miss) added to sum. */
+static void ray_end(const bake_job *job, const bake_ray *ray, const tbn_hit *hit, texel_sum *sum)
+{
+    double hn[3];
+    int k;
     sum->rays++;
-    interpolate3(w, &c->n[0][0], n);
-    interpolate3(w, &c->p[0][0], p);
-    if (!tbni_normalize_fast_d(n) || !isfinite(p[0] + p[1] + p[2])) {
+    if (!ray->surface) {
         sum->missed++;
         sum->tangent[2] += 1.0;
         sum->object[2] += 1.0;
         return;
     }
-    memcpy(d, n, sizeof d);
-    if (job->ray_normals) {
-        interpolate3(w, &lt->ray_normal[0][0], d);
-        if (!tbni_normalize_fast_d(d))
-            memcpy(d, n, sizeof d);
-    }
-    for (k = 0; k < 3; k++) {
-        o[k] = p[k] + job->front * d[k];
-        origin[k] = (float)o[k];
-        direction[k] = (float)-d[k];
-    }
-    if (tbni_isfinite3(origin) &&
-        tbni_bvh_cast(&job->bvh, job->cast, origin, direction, 0.0f, job->t_max, &hit)) {
-        double hn[3];
-        if (hit_normal(job, &hit, hn)) {
-            double v[3], hit_p[3], disp = 0.0;
-            missed = false;
-            if (job->has_tangent) {
-                tbni_surface_tangent_of(c, job->low.pixel_frame, b1, b2, hn, v);
-                for (k = 0; k < 3; k++)
-                    sum->tangent[k] += v[k];
-            }
-            for (k = 0; k < 3; k++) {
-                sum->object[k] += hn[k];
-                hit_p[k] = (double)origin[k] + (double)hit.t * (double)direction[k];
-                disp += (hit_p[k] - p[k]) * n[k];
-            }
-            sum->displacement += disp;
+    if (hit && hit_normal(job, hit, hn)) {
+        double v[3], hit_p[3], disp = 0.0;
+        if (job->has_tangent) {
+            tbni_surface_tangent_of(&ray->lt->corners, job->low.pixel_frame, ray->b1, ray->b2, hn, v);
+            for (k = 0; k < 3; k++)
+                sum->tangent[k] += v[k];
         }
+        for (k = 0; k < 3; k++) {
+            sum->object[k] += hn[k];
+            hit_p[k] = (double)ray->origin[k] + (double)hit->t * (double)ray->direction[k];
+            disp += (hit_p[k] - ray->p[k]) * ray->n[k];
+        }
+        sum->displacement += disp;
+        return;
     }
-    if (missed) {
-        sum->missed++;
-        sum->tangent[2] += 1.0;
-        for (k = 0; k < 3; k++)
-            sum->object[k] += n[k];
+    sum->missed++;
+    sum->tangent[2] += 1.0;
+    for (k = 0; k < 3; k++)
+        sum->object[k] += ray->n[k];
+}
+
+/* Two rays cast together (tbni_bvh_cast2) where both can be, their results
+ * added to their sums in order; one ray alone where count is 1. */
+static void cast_rays(const bake_job *job, const bake_ray *rays, int count, texel_sum *const sums[2])
+{
+    tbn_hit hit[2];
+    int found[2] = { 0, 0 }, i;
+    if (count == 2 && rays[0].castable && rays[1].castable) {
+        const float origin[2][3] = { { rays[0].origin[0], rays[0].origin[1], rays[0].origin[2] },
+                                     { rays[1].origin[0], rays[1].origin[1], rays[1].origin[2] } };
+        const float direction[2][3] = { { rays[0].direction[0], rays[0].direction[1], rays[0].direction[2] },
+                                        { rays[1].direction[0], rays[1].direction[1], rays[1].direction[2] } };
+        tbni_bvh_cast2(&job->bvh, job->cast, job->cast2, origin, direction, 0.0f, job->t_max, hit, found);
+    } else {
+        for (i = 0; i < count; i++)
+            if (rays[i].castable)
+                found[i] = tbni_bvh_cast(&job->bvh, job->cast, rays[i].origin, rays[i].direction, 0.0f,
+                                         job->t_max, &hit[i]);
     }
+    for (i = 0; i < count; i++)
+        ray_end(job, &rays[i], found[i] == 1 ? &hit[i] : NULL, sums[i]);
 }
 
 /* The texel's vector: one ray's unit vector as it is, a sum normalised. */
@@ -391,39 +432,100 @@ static void store_texel(const bake_job *job, size_t r, size_t c, texel_sum *sum)
     }
 }
 
+/* A texel waiting for the ray it is cast with. */
+typedef struct waiting_texel {
+    size_t r, c;
+    int slot;
+    float b1, b2;
+} waiting_texel;
+
+/* The low triangle of slot `slot` loaded for tri, unless it holds it. */
+static const low_triangle *triangle_in(const bake_job *job, low_triangle lts[2], uint32_t loaded[2], int slot,
+                                       uint32_t tri)
+{
+    if (loaded[slot] != tri) {
+        loaded[slot] = tri;
+        load_triangle(job, tri, &lts[slot]);
+    }
+    return &lts[slot];
+}
+
+/* Texels of one ray go two by two (tbni_bvh_cast2); a supersampled texel's
+ * rays go two by two within it. */
 static size_t run(const bake_job *job, uint32_t row_begin, uint32_t row_end)
 {
-    low_triangle lt;
-    uint32_t last = TBN_NO_TRIANGLE, n = job->supersample;
+    low_triangle lts[2];
+    uint32_t loaded[2] = { TBN_NO_TRIANGLE, TBN_NO_TRIANGLE }, n = job->supersample;
+    waiting_texel waiting = { 0, 0, 0, 0.0f, 0.0f };
+    bool is_waiting = false;
     size_t r, c, misses = 0;
     for (r = row_begin; r < row_end; r++)
         for (c = 0; c < job->width; c++) {
             const tbn_texel *t = &job->texels[r * job->width + c];
-            texel_sum sum;
+            const low_triangle *lt;
+            int slot;
             if (t->triangle == TBN_NO_TRIANGLE)
                 continue;
-            if (t->triangle != last) {
-                last = t->triangle;
-                load_triangle(job, last, &lt);
-            }
-            memset(&sum, 0, sizeof sum);
-            if (n == 1 || !lt.usable) {
-                cast_ray(job, &lt, t->b1, t->b2, &sum);
+            /* A slot holding the triangle, else one the waiting texel does
+             * not need. */
+            slot = loaded[0] == t->triangle ? 0
+                   : loaded[1] == t->triangle ? 1
+                   : is_waiting               ? 1 - waiting.slot
+                                              : 0;
+            lt = triangle_in(job, lts, loaded, slot, t->triangle);
+            if (n == 1 || !lt->usable) {
+                if (!is_waiting) {
+                    waiting.r = r;
+                    waiting.c = c;
+                    waiting.slot = slot;
+                    waiting.b1 = t->b1;
+                    waiting.b2 = t->b2;
+                    is_waiting = true;
+                } else {
+                    texel_sum sum[2];
+                    texel_sum *const sums[2] = { &sum[0], &sum[1] };
+                    bake_ray rays[2];
+                    memset(sum, 0, sizeof sum);
+                    ray_begin(job, &lts[waiting.slot], waiting.b1, waiting.b2, &rays[0]);
+                    ray_begin(job, lt, t->b1, t->b2, &rays[1]);
+                    cast_rays(job, rays, 2, sums);
+                    misses += (size_t)(sum[0].missed > 0) + (size_t)(sum[1].missed > 0);
+                    store_texel(job, waiting.r, waiting.c, &sum[0]);
+                    store_texel(job, r, c, &sum[1]);
+                    is_waiting = false;
+                }
             } else {
-                uint32_t i, j;
-                for (j = 0; j < n; j++)
-                    for (i = 0; i < n; i++) {
-                        double du = ((double)i + 0.5) / (double)n - 0.5;
-                        double dv = ((double)j + 0.5) / (double)n - 0.5;
-                        float b1 = (float)((double)t->b1 + du * lt.db1_du + dv * lt.db1_dv);
-                        float b2 = (float)((double)t->b2 + du * lt.db2_du + dv * lt.db2_dv);
-                        cast_ray(job, &lt, b1, b2, &sum);
+                texel_sum sum;
+                texel_sum *const sums[2] = { &sum, &sum };
+                bake_ray rays[2];
+                uint32_t k, count = n * n;
+                memset(&sum, 0, sizeof sum);
+                for (k = 0; k < count; k += 2) {
+                    int m = count - k >= 2 ? 2 : 1, i;
+                    for (i = 0; i < m; i++) {
+                        uint32_t ii = (k + (uint32_t)i) % n, jj = (k + (uint32_t)i) / n;
+                        double du = ((double)ii + 0.5) / (double)n - 0.5;
+                        double dv = ((double)jj + 0.5) / (double)n - 0.5;
+                        float b1 = (float)((double)t->b1 + du * lt->db1_du + dv * lt->db1_dv);
+                        float b2 = (float)((double)t->b2 + du * lt->db2_du + dv * lt->db2_dv);
+                        ray_begin(job, lt, b1, b2, &rays[i]);
                     }
+                    cast_rays(job, rays, m, sums);
+                }
+                misses += sum.missed > 0;
+                store_texel(job, r, c, &sum);
             }
-            if (sum.missed > 0)
-                misses++;
-            store_texel(job, r, c, &sum);
         }
+    if (is_waiting) {
+        texel_sum sum;
+        texel_sum *const sums[2] = { &sum, &sum };
+        bake_ray ray;
+        memset(&sum, 0, sizeof sum);
+        ray_begin(job, &lts[waiting.slot], waiting.b1, waiting.b2, &ray);
+        cast_rays(job, &ray, 1, sums);
+        misses += sum.missed > 0;
+        store_texel(job, waiting.r, waiting.c, &sum);
+    }
     return misses;
 }
 
@@ -569,6 +671,7 @@ static tbn_status prepare(const tbn_surface *low, const tbn_texel *texels, const
     job->front = front;
     job->t_max = (float)(front + rear);
     job->cast = tbni_bvh_kernel_of(TBNI_LEVEL_BEST);
+    job->cast2 = tbni_bvh_kernel2_of(TBNI_LEVEL_BEST);
     job->smooth = options->smooth != 0;
     job->green = options->green == TBN_GREEN_UP ? -1.0 : 1.0;
     job->supersample = options->supersample;

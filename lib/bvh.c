@@ -662,6 +662,13 @@ static int raycast_scalar(const tbni_bvh_query *q, tbn_hit *hit)
     return tbni_bvh_report(&best, hit);
 }
 
+/* The reference's two queries: one after the other. */
+static void raycast2_scalar(const tbni_bvh_query q[2], tbn_hit hit[2], int found[2])
+{
+    found[0] = raycast_scalar(&q[0], &hit[0]);
+    found[1] = raycast_scalar(&q[1], &hit[1]);
+}
+
 tbni_bvh_kernel_fn tbni_bvh_kernel_of(tbni_level level)
 {
     switch (tbni_level_have(level)) {
@@ -676,28 +683,73 @@ tbni_bvh_kernel_fn tbni_bvh_kernel_of(tbni_level level)
     }
 }
 
+tbni_bvh_kernel2_fn tbni_bvh_kernel2_of(tbni_level level)
+{
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: return tbni_bvh_raycast2_kernel_avx2;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: return tbni_bvh_raycast2_kernel_sse2;
+#endif
+    default: return raycast2_scalar;
+    }
+}
+
+/* The query of a ray on a checked view; false when the ray is not one
+ * (a non-finite origin or direction, a zero direction, an empty or NaN
+ * interval) or the tree is empty: a miss. */
+static bool query_of(const tbni_bvh_view *view, const float origin[3], const float direction[3], float t_min,
+                     float t_max, tbni_bvh_query *q)
+{
+    tbni_getf(q->origin, origin, 3);
+    tbni_getf(q->direction, direction, 3);
+    if (!tbni_isfinite3(q->origin) || !tbni_isfinite3(q->direction) ||
+        (q->direction[0] == 0.0f && q->direction[1] == 0.0f && q->direction[2] == 0.0f))
+        return false;
+    if (isnan(t_min) || isnan(t_max) || !(t_min <= t_max))
+        return false;
+    if (view->header.node_count == 0)
+        return false;
+    q->view = view;
+    q->t_min = t_min;
+    q->t_max = t_max;
+    return true;
+}
+
 int tbni_bvh_cast(const tbni_bvh_view *view, tbni_bvh_kernel_fn kernel, const float origin[3],
                   const float direction[3], float t_min, float t_max, tbn_hit *hit)
 {
     tbni_bvh_query q;
     tbn_hit h;
     int r;
-    tbni_getf(q.origin, origin, 3);
-    tbni_getf(q.direction, direction, 3);
-    if (!tbni_isfinite3(q.origin) || !tbni_isfinite3(q.direction) ||
-        (q.direction[0] == 0.0f && q.direction[1] == 0.0f && q.direction[2] == 0.0f))
+    if (!query_of(view, origin, direction, t_min, t_max, &q))
         return 0;
-    if (isnan(t_min) || isnan(t_max) || !(t_min <= t_max))
-        return 0;
-    if (view->header.node_count == 0)
-        return 0;
-    q.view = view;
-    q.t_min = t_min;
-    q.t_max = t_max;
     r = kernel(&q, &h);
     if (r == 1)
         memcpy(hit, &h, sizeof h);
     return r;
+}
+
+void tbni_bvh_cast2(const tbni_bvh_view *view, tbni_bvh_kernel_fn kernel, tbni_bvh_kernel2_fn kernel2,
+                    const float origin[2][3], const float direction[2][3], float t_min, float t_max,
+                    tbn_hit hit[2], int found[2])
+{
+    tbni_bvh_query q[2];
+    tbn_hit h[2];
+    int i, ok[2];
+    for (i = 0; i < 2; i++)
+        ok[i] = query_of(view, origin[i], direction[i], t_min, t_max, &q[i]);
+    if (ok[0] && ok[1]) {
+        kernel2(q, h, found);
+    } else {
+        for (i = 0; i < 2; i++)
+            found[i] = ok[i] ? kernel(&q[i], &h[i]) : 0;
+    }
+    for (i = 0; i < 2; i++)
+        if (found[i] == 1)
+            memcpy(&hit[i], &h[i], sizeof h[i]);
 }
 
 int tbni_bvh_raycast_at(tbni_level level, const void *bvh, const float origin[3], const float direction[3],

@@ -105,50 +105,101 @@ KFN void prefetch_children(const tbni_bvh_view *view, const tbni_bvh_node *n, un
     }
 }
 
-KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *hit)
-{
-    const tbni_bvh_view *view = q->view;
+/* One ray's traversal, stepped a node at a time, so that two of them can
+ * be interleaved: live is 1 while nodes are left, 0 once done, -1 when the
+ * tree is not one tbn_bvh_build made. */
+typedef struct kwalk {
+    const tbni_bvh_query *q;
     tbni_bvh_ray ray;
-    tbni_bvh_stack stack;
-    tbni_bvh_best best;
     kray kr;
-    size_t sp = 0;
-    uint32_t node = 0;
-    unsigned k;
+    tbni_bvh_best best;
+    size_t sp;
+    uint32_t node;
+    int live;
+    tbni_bvh_stack stack;
+} kwalk;
+
+KFN_LOOP void walk_init(kwalk *w, const tbni_bvh_query *q)
+{
     uint64_t abs_bits = 0x7FFFFFFFFFFFFFFFull;
     double abs_mask;
-
-    tbni_bvh_ray_init(q->origin, q->direction, &ray);
+    unsigned k;
+    w->q = q;
+    tbni_bvh_ray_init(q->origin, q->direction, &w->ray);
     memcpy(&abs_mask, &abs_bits, sizeof abs_mask);
     for (k = 0; k < 3; k++) {
-        unsigned neg = ray.inv[k] < 0.0 ? 1u : 0u;
-        kr.o[k] = D_SET1(ray.o[k]);
-        kr.inv[k] = D_SET1(ray.inv[k]);
-        kr.near_off[k] = TBNI_BVH_BOX(neg, k, 0u);
-        kr.far_off[k] = TBNI_BVH_BOX(1u - neg, k, 0u);
+        unsigned neg = w->ray.inv[k] < 0.0 ? 1u : 0u;
+        w->kr.o[k] = D_SET1(w->ray.o[k]);
+        w->kr.inv[k] = D_SET1(w->ray.inv[k]);
+        w->kr.near_off[k] = TBNI_BVH_BOX(neg, k, 0u);
+        w->kr.far_off[k] = TBNI_BVH_BOX(1u - neg, k, 0u);
     }
-    kr.margin = D_SET1(TBNI_BVH_BOX_MARGIN);
-    kr.abs_mask = D_SET1(abs_mask);
-    tbni_bvh_best_init(&best, q->t_max);
-    for (;;) {
-        const tbni_bvh_node *n = &view->nodes[node];
-        double near[4];
-        unsigned c, mask = 0;
-        if (ray.zero_axes == 0) {
-            mask = node_hits(&kr, n, (double)q->t_min, (double)best.t, near);
-        } else {
-            for (c = 0; c < 4; c++)
-                if (tbni_bvh_child_hit_slow(&ray, n, c, (double)q->t_min, (double)best.t, &near[c]))
-                    mask |= 1u << c;
-        }
-        if (sp + 4 > TBNI_BVH_STACK)
-            return 0; /* not a tree tbn_bvh_build made */
-        if (mask)
-            prefetch_children(view, n, mask);
-        if (!tbni_bvh_advance(view, n, mask, near, &ray, q->t_min, leaf_hits, &stack, &sp, &best, &node))
-            break;
+    w->kr.margin = D_SET1(TBNI_BVH_BOX_MARGIN);
+    w->kr.abs_mask = D_SET1(abs_mask);
+    tbni_bvh_best_init(&w->best, q->t_max);
+    w->sp = 0;
+    w->node = 0;
+    w->live = 1;
+}
+
+/* The walk's current node: its boxes tested, then the next node found. */
+KFN_LOOP void walk_step(kwalk *w)
+{
+    const tbni_bvh_view *view = w->q->view;
+    const tbni_bvh_node *n = &view->nodes[w->node];
+    double near[4];
+    unsigned c, mask = 0;
+    if (w->ray.zero_axes == 0) {
+        mask = node_hits(&w->kr, n, (double)w->q->t_min, (double)w->best.t, near);
+    } else {
+        for (c = 0; c < 4; c++)
+            if (tbni_bvh_child_hit_slow(&w->ray, n, c, (double)w->q->t_min, (double)w->best.t, &near[c]))
+                mask |= 1u << c;
     }
-    return tbni_bvh_report(&best, hit);
+    if (w->sp + 4 > TBNI_BVH_STACK) {
+        w->live = -1;
+        return;
+    }
+    if (mask)
+        prefetch_children(view, n, mask);
+    if (!tbni_bvh_advance(view, n, mask, near, &w->ray, w->q->t_min, leaf_hits, &w->stack, &w->sp, &w->best,
+                          &w->node))
+        w->live = 0;
+}
+
+KFN int walk_report(const kwalk *w, tbn_hit *hit)
+{
+    return w->live < 0 ? 0 : tbni_bvh_report(&w->best, hit);
+}
+
+KFN_EXPORT int KNAME(tbni_bvh_raycast_kernel)(const tbni_bvh_query *q, tbn_hit *hit)
+{
+    kwalk w;
+    walk_init(&w, q);
+    while (w.live > 0)
+        walk_step(&w);
+    return walk_report(&w, hit);
+}
+
+/* Two rays, their node steps interleaved: each step is a chain of
+ * dependent loads and compares, and two independent chains keep the core
+ * busy where one leaves it waiting. Each walk is the one-ray kernel's, so
+ * each answer is the same. */
+KFN_EXPORT void KNAME(tbni_bvh_raycast2_kernel)(const tbni_bvh_query q[2], tbn_hit hit[2], int found[2])
+{
+    kwalk w[2];
+    walk_init(&w[0], &q[0]);
+    walk_init(&w[1], &q[1]);
+    while (w[0].live > 0 && w[1].live > 0) {
+        walk_step(&w[0]);
+        walk_step(&w[1]);
+    }
+    while (w[0].live > 0)
+        walk_step(&w[0]);
+    while (w[1].live > 0)
+        walk_step(&w[1]);
+    found[0] = walk_report(&w[0], &hit[0]);
+    found[1] = walk_report(&w[1], &hit[1]);
 }
 
 #undef DW

@@ -128,9 +128,12 @@ typedef struct tbni_bvh_query {
 } tbni_bvh_query;
 
 typedef int (*tbni_bvh_kernel_fn)(const tbni_bvh_query *q, tbn_hit *hit);
+/* Two queries at once: found[i] and hit[i] as the one-query kernel's. */
+typedef void (*tbni_bvh_kernel2_fn)(const tbni_bvh_query q[2], tbn_hit hit[2], int found[2]);
 
-/* The traversal of the highest level at most `level` that runs here. */
+/* The traversals of the highest level at most `level` that runs here. */
 tbni_bvh_kernel_fn tbni_bvh_kernel_of(tbni_level level);
+tbni_bvh_kernel2_fn tbni_bvh_kernel2_of(tbni_level level);
 
 /* A ray on a view already checked: tbni_bvh_raycast_at without the BVH's
  * checks, through the kernel chosen once (tbni_bvh_kernel_of). The ray is
@@ -138,7 +141,16 @@ tbni_bvh_kernel_fn tbni_bvh_kernel_of(tbni_level level);
 int tbni_bvh_cast(const tbni_bvh_view *view, tbni_bvh_kernel_fn kernel, const float origin[3],
                   const float direction[3], float t_min, float t_max, tbn_hit *hit);
 
-#define TBNI_BVH_KERNELS(isa) int tbni_bvh_raycast_kernel_##isa(const tbni_bvh_query *q, tbn_hit *hit);
+/* Two rays as tbni_bvh_cast casts them (same t_min and t_max), the kernel's
+ * two walks interleaved: found[i] is ray i's result, hit[i] written where
+ * it is 1. */
+void tbni_bvh_cast2(const tbni_bvh_view *view, tbni_bvh_kernel_fn kernel, tbni_bvh_kernel2_fn kernel2,
+                    const float origin[2][3], const float direction[2][3], float t_min, float t_max,
+                    tbn_hit hit[2], int found[2]);
+
+#define TBNI_BVH_KERNELS(isa)                                                                  \
+    int tbni_bvh_raycast_kernel_##isa(const tbni_bvh_query *q, tbn_hit *hit);                  \
+    void tbni_bvh_raycast2_kernel_##isa(const tbni_bvh_query q[2], tbn_hit hit[2], int found[2]);
 #if defined(TBNI_SSE2)
 TBNI_BVH_KERNELS(sse2)
 #endif

@@ -1072,10 +1072,14 @@ END_TEST
 /* Every level's node kernels give the scalar reference's answer, bit for
  * bit: random soups at several scales (from subnormal to near FLT_MAX
  * corners), rays with zero direction components, axis-aligned and
- * grazing rays, and short, negative and infinite t ranges. */
+ * grazing rays, and short, negative and infinite t ranges. The two-ray
+ * traversal (this ray with the one before it) gives each ray's answer. */
 static void levels_agree_on(const void *bvh, const soup *s, uint64_t *rng, size_t rays, double scale)
 {
     size_t r;
+    float prev_o[3] = { 0.0f, 0.0f, 0.0f }, prev_d[3] = { 0.0f, 0.0f, 1.0f };
+    tbni_bvh_view view;
+    ck_assert(tbni_bvh_view_of(bvh, &view));
     for (r = 0; r < rays; r++) {
         float o[3], d[3], t_min = 0.0f, t_max = INFINITY;
         int k, level;
@@ -1127,6 +1131,28 @@ static void levels_agree_on(const void *bvh, const soup *s, uint64_t *rng, size_
                 ck_assert_msg(memcmp(&got, &ref, sizeof got) == 0, "level %d: another hit than the scalar level's",
                               level);
         }
+        {
+            const float pair_o[2][3] = { { o[0], o[1], o[2] }, { prev_o[0], prev_o[1], prev_o[2] } };
+            const float pair_d[2][3] = { { d[0], d[1], d[2] }, { prev_d[0], prev_d[1], prev_d[2] } };
+            tbn_hit prev_ref, pair[2];
+            int prev_rr = tbni_bvh_raycast_at(TBNI_LEVEL_SCALAR, bvh, prev_o, prev_d, t_min, t_max, &prev_ref);
+            for (level = 0; level <= (int)TBNI_LEVEL_BEST; level++) {
+                int found[2] = { -5, -5 };
+                if ((int)tbni_level_have((tbni_level)level) != level && level != (int)TBNI_LEVEL_BEST)
+                    continue;
+                memset(pair, 0, sizeof pair);
+                tbni_bvh_cast2(&view, tbni_bvh_kernel_of((tbni_level)level), tbni_bvh_kernel2_of((tbni_level)level),
+                               pair_o, pair_d, t_min, t_max, pair, found);
+                ck_assert_msg(found[0] == rr && found[1] == prev_rr, "level %d pair: %d %d, alone %d %d", level,
+                              found[0], found[1], rr, prev_rr);
+                if (rr == 1)
+                    ck_assert(memcmp(&pair[0], &ref, sizeof ref) == 0);
+                if (prev_rr == 1)
+                    ck_assert(memcmp(&pair[1], &prev_ref, sizeof prev_ref) == 0);
+            }
+        }
+        memcpy(prev_o, o, sizeof prev_o);
+        memcpy(prev_d, d, sizeof prev_d);
     }
 }
 
