@@ -202,9 +202,9 @@ typedef struct texel_sum {
 typedef struct low_triangle {
     tbni_corners corners;
     float ray_normal[3][3];
-    /* d(b1, b2) per texel step in u and v, for sub-texel rays; usable is
-     * false when the UV triangle has no inverse. */
-    double db1_du, db2_du, db1_dv, db2_dv;
+    /* (b1, b2) per texel step in u and v (the column and row steps), for
+     * sub-texel rays; usable is false when the UV triangle has no inverse. */
+    tbni_bary_map steps;
     bool usable;
 } low_triangle;
 
@@ -219,36 +219,12 @@ static void load_triangle(const bake_job *job, uint32_t tri, low_triangle *lt)
     lt->usable = false;
     if (job->supersample > 1) {
         float uv[3][2];
-        double s1, t1, s2, t2, det;
         for (k = 0; k < 3; k++)
             tbni_load2(job->low.mesh.texcoords, job->low.mesh.texcoords_stride,
                        tbni_corner_vertex(&job->low.mesh, 3 * (size_t)tri + (size_t)k), uv[k]);
-        s1 = (double)uv[1][0] - (double)uv[0][0];
-        t1 = (double)uv[1][1] - (double)uv[0][1];
-        s2 = (double)uv[2][0] - (double)uv[0][0];
-        t2 = (double)uv[2][1] - (double)uv[0][1];
-        det = s1 * t2 - s2 * t1;
-        if (det != 0.0 && isfinite(det)) {
-            /* (b1, b2) = M^-1 (du, dv) with M's columns (s1, t1), (s2, t2),
-             * one texel being 1 / width in u and 1 / height in v. */
-            double du = 1.0 / (double)job->width;
-            double dv = 1.0 / (double)job->height;
-            lt->db1_du = t2 / det * du;
-            lt->db2_du = -t1 / det * du;
-            lt->db1_dv = -s2 / det * dv;
-            lt->db2_dv = s1 / det * dv;
-            lt->usable = isfinite(lt->db1_du) && isfinite(lt->db2_du) && isfinite(lt->db1_dv) &&
-                         isfinite(lt->db2_dv);
-        }
+        lt->usable = tbni_bary_map_of((const float(*)[2])uv, 1.0 / (double)job->width, 1.0 / (double)job->height,
+                                      &lt->steps);
     }
-}
-
-/* sum_k w[k] v[k] in double; v is three triples. */
-static inline void interpolate3(const double w[3], const float *v, double out[3])
-{
-    int j;
-    for (j = 0; j < 3; j++)
-        out[j] = w[0] * (double)v[j] + w[1] * (double)v[3 + j] + w[2] * (double)v[6 + j];
 }
 
 /* The detailed mesh's normal at a hit; false when its corners cannot be
@@ -270,7 +246,7 @@ static bool hit_normal(const bake_job *job, const tbn_hit *hit, double n[3])
         w[0] = 1.0 - w[1] - w[2];
         for (k = 0; k < 3; k++)
             tbni_load3(job->high.normals, job->high.normals_stride, v[k], c[k]);
-        interpolate3(w, &c[0][0], n);
+        tbni_interpolate(w, c[0], c[1], c[2], 3, n);
         if (tbni_normalize_fast_d(n))
             return true;
     }
@@ -315,15 +291,15 @@ static void ray_begin(const bake_job *job, const low_triangle *lt, float b1, flo
     w[1] = (double)b1;
     w[2] = (double)b2;
     w[0] = 1.0 - w[1] - w[2];
-    interpolate3(w, &c->n[0][0], ray->n);
-    interpolate3(w, &c->p[0][0], ray->p);
+    tbni_interpolate(w, c->n[0], c->n[1], c->n[2], 3, ray->n);
+    tbni_interpolate(w, c->p[0], c->p[1], c->p[2], 3, ray->p);
     ray->surface = tbni_normalize_fast_d(ray->n) && isfinite(ray->p[0] + ray->p[1] + ray->p[2]);
     ray->castable = false;
     if (!ray->surface)
         return;
     memcpy(d, ray->n, sizeof d);
     if (job->ray_normals) {
-        interpolate3(w, &lt->ray_normal[0][0], d);
+        tbni_interpolate(w, lt->ray_normal[0], lt->ray_normal[1], lt->ray_normal[2], 3, d);
         if (!tbni_normalize_fast_d(d))
             memcpy(d, ray->n, sizeof d);
     }
@@ -506,8 +482,8 @@ static size_t run(const bake_job *job, uint32_t row_begin, uint32_t row_end)
                         uint32_t ii = (k + (uint32_t)i) % n, jj = (k + (uint32_t)i) / n;
                         double du = ((double)ii + 0.5) / (double)n - 0.5;
                         double dv = ((double)jj + 0.5) / (double)n - 0.5;
-                        float b1 = (float)((double)t->b1 + du * lt->db1_du + dv * lt->db1_dv);
-                        float b2 = (float)((double)t->b2 + du * lt->db2_du + dv * lt->db2_dv);
+                        float b1 = (float)((double)t->b1 + du * lt->steps.b1_c + dv * lt->steps.b1_r);
+                        float b2 = (float)((double)t->b2 + du * lt->steps.b2_c + dv * lt->steps.b2_r);
                         ray_begin(job, lt, b1, b2, &rays[i]);
                     }
                     cast_rays(job, rays, m, sums);

@@ -74,14 +74,6 @@ void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
     }
 }
 
-/* sum_k w[k] v[k][0..n) in double. */
-static inline void interpolate(const double w[3], const float *v0, const float *v1, const float *v2, int n, double *out)
-{
-    int j;
-    for (j = 0; j < n; j++)
-        out[j] = w[0] * (double)v0[j] + w[1] * (double)v1[j] + w[2] * (double)v2[j];
-}
-
 /* v scaled by a power of two (exact) so that its largest component is near 1
  * and it rounds to float without overflow; non-finite v is left alone for
  * tbni_frame_build's fallbacks. */
@@ -128,12 +120,12 @@ static inline void surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_fra
     w[0] = 1.0 - w[1] - w[2];
     if (position) {
         double p[3];
-        interpolate(w, c->p[0], c->p[1], c->p[2], 3, p);
+        tbni_interpolate(w, c->p[0], c->p[1], c->p[2], 3, p);
         for (k = 0; k < 3; k++)
             position[k] = (float)p[k];
     }
-    interpolate(w, c->n[0], c->n[1], c->n[2], 3, n);
-    interpolate(w, c->t[0], c->t[1], c->t[2], 4, t);
+    tbni_interpolate(w, c->n[0], c->n[1], c->n[2], 3, n);
+    tbni_interpolate(w, c->t[0], c->t[1], c->t[2], 4, t);
     if (pixel_frame == TBN_PIXEL_MIKK) {
         /* The shader holds the interpolated N, T and w as floats and builds
          * B from those. */
@@ -149,7 +141,7 @@ static inline void surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_fra
         for (k = 0; k < 3; k++)
             frame[3 + k] = (float)(wr * b[k]);
     } else if (pixel_frame == TBN_PIXEL_VERTEX_BITANGENT) {
-        interpolate(w, c->b[0], c->b[1], c->b[2], 3, b);
+        tbni_interpolate(w, c->b[0], c->b[1], c->b[2], 3, b);
         for (k = 0; k < 3; k++) {
             frame[k] = (float)t[k];
             frame[3 + k] = (float)b[k];

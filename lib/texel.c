@@ -41,35 +41,6 @@ static void clear_rows(tbn_texel *texels, size_t width, uint32_t begin, uint32_t
     }
 }
 
-/* The affine map from a texel's (column, row) to the barycentrics of its
- * centre in the float UV triangle. */
-typedef struct bary_map {
-    double b1_0, b1_c, b1_r, b2_0, b2_c, b2_r;
-} bary_map;
-
-static bool make_bary_map(const float uv[3][2], const raster *r, bary_map *m)
-{
-    double u0 = (double)uv[0][0], v0 = (double)uv[0][1];
-    double su1 = (double)uv[1][0] - u0, sv1 = (double)uv[1][1] - v0;
-    double su2 = (double)uv[2][0] - u0, sv2 = (double)uv[2][1] - v0;
-    double d = su1 * sv2 - su2 * sv1;
-    double cu, cv;
-    if (!(d != 0.0) || !isfinite(d))
-        return false;
-    /* Centre (U, V) = ((c + 0.5) / W, (r + 0.5) / H):
-     * b1 = ((U - u0) sv2 - (V - v0) su2) / d, b2 = (su1 (V - v0) - sv1 (U - u0)) / d. */
-    cu = 0.5 * r->inv_w - u0;
-    cv = 0.5 * r->inv_h - v0;
-    m->b1_0 = (cu * sv2 - cv * su2) / d;
-    m->b1_c = r->inv_w * sv2 / d;
-    m->b1_r = -r->inv_h * su2 / d;
-    m->b2_0 = (su1 * cv - sv1 * cu) / d;
-    m->b2_c = -r->inv_w * sv1 / d;
-    m->b2_r = r->inv_h * su1 / d;
-    return isfinite(m->b1_0) && isfinite(m->b1_c) && isfinite(m->b1_r) && isfinite(m->b2_0) &&
-           isfinite(m->b2_c) && isfinite(m->b2_r);
-}
-
 /* floor(a / b) for b > 0. */
 static int64_t floor_div(int64_t a, int64_t b)
 {
@@ -90,7 +61,7 @@ static int64_t edge_bias(int64_t dx, int64_t dy)
 /* Writes tri into every still empty texel of the band whose centre the
  * snapped triangle (x[k], y[k]) covers. */
 static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3], uint32_t tri,
-                            const bary_map *m)
+                            const tbni_bary_map *m)
 {
     int64_t x[3], y[3], area, dx[3], dy[3], bias[3];
     int64_t xmin, xmax, ymin, ymax, c0, c1, r0, r1, row, k;
@@ -222,7 +193,7 @@ static int clip_side(const point2 *in, int n, int axis, double value, double sig
 }
 
 static void raster_clipped(raster *r, const double xs[3], const double ys[3], const double box[4],
-                           uint32_t tri, const bary_map *m)
+                           uint32_t tri, const tbni_bary_map *m)
 {
     point2 a[9], b[9];
     int n = 3, k;
@@ -288,7 +259,7 @@ tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
     for (t = 0; t < mm.triangle_count; t++) {
         float uv[3][2];
         double xs[3], ys[3], ylo, yhi;
-        bary_map m;
+        tbni_bary_map m;
         bool inside = true;
         int k;
         for (k = 0; k < 3; k++)
@@ -304,7 +275,7 @@ tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
         if (!isfinite(uv[0][0]) || !isfinite(uv[1][0]) || !isfinite(uv[2][0]) || !isfinite(uv[0][1]) ||
             !isfinite(uv[1][1]) || !isfinite(uv[2][1]))
             continue;
-        if (!make_bary_map((const float(*)[2])uv, &r, &m))
+        if (!tbni_bary_map_of((const float(*)[2])uv, r.inv_w, r.inv_h, &m))
             continue;
         for (k = 0; k < 3; k++) {
             xs[k] = round((double)uv[k][0] * sx);

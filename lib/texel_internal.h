@@ -33,6 +33,48 @@ typedef struct tbni_corners {
     bool has_positions;
 } tbni_corners;
 
+/* The affine map from a texel's (column, row) to the barycentrics of its
+ * centre in the float UV triangle, for a map of texel size inv_w x inv_h in
+ * UV (1 / width, 1 / height): b1 = b1_0 + b1_c column + b1_r row, and b2
+ * alike. False when the UV triangle has no inverse or the map is not
+ * finite. */
+typedef struct tbni_bary_map {
+    double b1_0, b1_c, b1_r, b2_0, b2_c, b2_r;
+} tbni_bary_map;
+
+static inline bool tbni_bary_map_of(const float uv[3][2], double inv_w, double inv_h, tbni_bary_map *m)
+{
+    double u0 = (double)uv[0][0], v0 = (double)uv[0][1];
+    double su1 = (double)uv[1][0] - u0, sv1 = (double)uv[1][1] - v0;
+    double su2 = (double)uv[2][0] - u0, sv2 = (double)uv[2][1] - v0;
+    double d = su1 * sv2 - su2 * sv1;
+    double cu, cv;
+    if (!(d != 0.0) || !isfinite(d))
+        return false;
+    /* Centre (U, V) = ((c + 0.5) / W, (r + 0.5) / H):
+     * b1 = ((U - u0) sv2 - (V - v0) su2) / d, b2 = (su1 (V - v0) - sv1 (U - u0)) / d. */
+    cu = 0.5 * inv_w - u0;
+    cv = 0.5 * inv_h - v0;
+    m->b1_0 = (cu * sv2 - cv * su2) / d;
+    m->b1_c = inv_w * sv2 / d;
+    m->b1_r = -inv_h * su2 / d;
+    m->b2_0 = (su1 * cv - sv1 * cu) / d;
+    m->b2_c = -inv_w * sv1 / d;
+    m->b2_r = inv_h * su1 / d;
+    return isfinite(m->b1_0) && isfinite(m->b1_c) && isfinite(m->b1_r) && isfinite(m->b2_0) &&
+           isfinite(m->b2_c) && isfinite(m->b2_r);
+}
+
+/* sum_k w[k] v_k[j] in double, for j < n: a point of a triangle's corner
+ * values at barycentric weights w. */
+static inline void tbni_interpolate(const double w[3], const float *v0, const float *v1, const float *v2, int n,
+                                    double *out)
+{
+    int j;
+    for (j = 0; j < n; j++)
+        out[j] = w[0] * (double)v0[j] + w[1] * (double)v1[j] + w[2] * (double)v2[j];
+}
+
 /* Loads triangle tri of a checked surface whose indices are known valid. */
 void tbni_surface_corners(const tbni_surface *surface, size_t tri, tbni_corners *c);
 
