@@ -3,6 +3,8 @@
  * "random", from random points inside in random directions (incoherent, each
  * crosses the whole BVH), and "bake", short rays from just outside the
  * surface toward the centre in a texel-like sweep (what a baker casts).
+ * "libtbn pairs" casts the rays two at a time through the library's
+ * interleaved two-ray walk, as tbn_bake_rows does (the same hits, checked).
  * Peer: Embree 3 (rtcCommitScene, rtcIntersect1) on the same triangles and
  * rays, on a device of one thread. Single thread. */
 #include "bench.h"
@@ -13,6 +15,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "bvh_internal.h"
 
 #if defined(TBN_HAVE_EMBREE)
 #include <embree3/rtcore.h>
@@ -27,8 +30,8 @@ typedef struct bvh_case {
     size_t bvh_size;
     size_t nrays;
     float *org, *dir, *tmax;  /* one ray set: 3, 3 and 1 floats a ray */
-    tbn_hit *hits;
-    int *hit;
+    tbn_hit *hits, *pair_hits;
+    int *hit, *pair_hit;
 #if defined(TBN_HAVE_EMBREE)
     RTCDevice device;
     RTCScene scene;
@@ -51,6 +54,26 @@ static void run_cast(void *arg)
     for (i = 0; i < c->nrays; i++)
         c->hit[i] = tbn_bvh_raycast(c->bvh, c->org + 3 * i, c->dir + 3 * i, 0.0f, c->tmax[i], &c->hits[i]);
     bench_sink(c->hits, c->nrays * sizeof(tbn_hit));
+}
+
+static void run_cast_pairs(void *arg)
+{
+    bvh_case *c = (bvh_case *)arg;
+    tbni_bvh_view view;
+    tbni_bvh_kernel_fn one = tbni_bvh_kernel_of(TBNI_LEVEL_BEST);
+    tbni_bvh_kernel2_fn two = tbni_bvh_kernel2_of(TBNI_LEVEL_BEST);
+    size_t i;
+    if (!tbni_bvh_view_of(c->bvh, &view))
+        return;
+    for (i = 0; i + 2 <= c->nrays; i += 2) {
+        const float o[2][3] = { { c->org[3 * i], c->org[3 * i + 1], c->org[3 * i + 2] },
+                                { c->org[3 * i + 3], c->org[3 * i + 4], c->org[3 * i + 5] } };
+        const float d[2][3] = { { c->dir[3 * i], c->dir[3 * i + 1], c->dir[3 * i + 2] },
+                                { c->dir[3 * i + 3], c->dir[3 * i + 4], c->dir[3 * i + 5] } };
+        /* One t_max for both: the bake's rays share theirs. */
+        tbni_bvh_cast2(&view, one, two, o, d, 0.0f, c->tmax[i], &c->pair_hits[i], &c->pair_hit[i]);
+    }
+    bench_sink(c->pair_hits, c->nrays * sizeof(tbn_hit));
 }
 
 #if defined(TBN_HAVE_EMBREE)
@@ -185,6 +208,15 @@ static void bench_rays(bench_ctx *ctx, bvh_case *c, const char *group, const cha
         hits += c->hit[i] == 1;
     snprintf(note, sizeof note, "%zu of %zu rays hit", hits, c->nrays);
     bench_check(ctx, hits * 100 >= c->nrays * 99, "bvh: rays into a closed sphere hit");
+    row.candidate = "libtbn pairs";
+    bench_run(ctx, &row, run_cast_pairs, c);
+    {
+        size_t differ = 0;
+        for (i = 0; i + 2 <= c->nrays; i++)
+            differ += c->pair_hit[i] != c->hit[i] ||
+                      (c->hit[i] == 1 && memcmp(&c->pair_hits[i], &c->hits[i], sizeof(tbn_hit)) != 0);
+        bench_check(ctx, differ == 0, "bvh: two rays at once hit what each does alone");
+    }
 #if defined(TBN_HAVE_EMBREE)
     {
         size_t agree = 0;
@@ -231,6 +263,8 @@ void bench_bvh(bench_ctx *ctx)
     c.tmax = (float *)bench_alloc(c.nrays * sizeof(float));
     c.hits = (tbn_hit *)bench_alloc(c.nrays * sizeof(tbn_hit));
     c.hit = (int *)bench_alloc(c.nrays * sizeof(int));
+    c.pair_hits = (tbn_hit *)bench_alloc(c.nrays * sizeof(tbn_hit));
+    c.pair_hit = (int *)bench_alloc(c.nrays * sizeof(int));
 #if defined(TBN_HAVE_EMBREE)
     c.device = rtcNewDevice("threads=1");
     c.embree_prim = (uint32_t *)bench_alloc(c.nrays * sizeof(uint32_t));
@@ -275,6 +309,8 @@ void bench_bvh(bench_ctx *ctx)
     bench_free(c.tmax);
     bench_free(c.hits);
     bench_free(c.hit);
+    bench_free(c.pair_hits);
+    bench_free(c.pair_hit);
     bench_free(c.bvh);
     bench_free(c.positions);
     bench_free(c.indices);
