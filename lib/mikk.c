@@ -90,7 +90,8 @@ static bool mikk_layout_compute(size_t vertex_count, size_t corner_count, mikk_l
     if (vertex_count > MIKK_MAX_COUNT || corner_count > MIKK_MAX_COUNT)
         return false;
     /* The weld hashes every vertex, used by a corner or not, so the table
-     * must have room for all of them (at most half full). */
+     * must have room for all of them (at most half full). Its 2 slots >= 4V
+     * words then hold the 3V of the final run's bounds (ref_final_run_paired). */
     while (slots < 2 * vertex_count)
         slots *= 2;
     L->table_slots = slots;
@@ -712,11 +713,6 @@ static inline size_t ref_cell(float lo, float hi, float v)
     return f < (float)REF_CELLS ? (size_t)f : REF_CELLS - 1;
 }
 
-static inline uint32_t *corner_class(const mikk_ctx *x, uint32_t c)
-{
-    return x->vclass + x->tri[c / 3].w[c % 3];
-}
-
 /* A range [lo, hi] of one of the reference's recursive splits, with the seed
  * its quicksort hands to the range's calls. */
 typedef struct ref_range {
@@ -841,20 +837,29 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
     }
 }
 
-/* vclass[class] = the reference's welded index of that vertex, as a corner
- * index: its grid over the bounding box of every corner (with its min/max
- * update, which skips the max test when the min moved), then each cell. */
-static void ref_indices(mikk_ctx *x)
+/* The reference's first-level grid: the bounding box of every corner (with
+ * its min/max update, which skips the max test when the min moved) and its
+ * longest side. The box is taken over corner 0 and then each used class once
+ * (first[class] != NONE): the members of a class compare equal, so only the
+ * sign of a zero can differ, which neither the box's comparisons nor a cell
+ * index sees, and a NaN counts only as corner 0's own, as in the reference. */
+typedef struct ref_grid {
+    float lo, hi;
+    int ch;
+} ref_grid;
+
+static ref_grid ref_grid_of(const mikk_ctx *x, const uint32_t *first)
 {
-    size_t C = x->m.corner_count, c, i;
-    uint32_t *cells = x->cells;
     float lo[3], hi[3], p[3];
-    int ch = 0, k;
-    memset(x->vclass, 0xFF, x->m.vertex_count * sizeof(uint32_t));
+    ref_grid g;
+    size_t v;
+    int k;
     corner_position(x, 0, lo);
     memcpy(hi, lo, sizeof hi);
-    for (c = 1; c < C; c++) {
-        corner_position(x, c, p);
+    for (v = 0; v < x->m.vertex_count; v++) {
+        if (first[v] == NONE)
+            continue;
+        position(x, (uint32_t)v, p);
         for (k = 0; k < 3; k++) {
             if (lo[k] > p[k])
                 lo[k] = p[k];
@@ -862,36 +867,145 @@ static void ref_indices(mikk_ctx *x)
                 hi[k] = p[k];
         }
     }
+    g.ch = 0;
     if (hi[1] - lo[1] > hi[0] - lo[0] && hi[1] - lo[1] > hi[2] - lo[2])
-        ch = 1;
+        g.ch = 1;
     else if (hi[2] - lo[2] > hi[0] - lo[0])
-        ch = 2;
+        g.ch = 2;
+    g.lo = lo[g.ch];
+    g.hi = hi[g.ch];
+    return g;
+}
+
+/* vclass[class] = the reference's welded index, as a corner index, for the
+ * classes of the cells marked in `want` (cell_of[class] is a class's cell):
+ * each such cell's corners, in corner order, split as the reference splits
+ * them. A class whose cell holds one corner, or whose range was not welded,
+ * keeps NONE, which stands for its first corner. */
+static void ref_weld_cells(mikk_ctx *x, const uint32_t *cell_of, const unsigned char *want)
+{
+    size_t C = x->m.corner_count, c, i;
+    uint32_t *cells = x->cells;
     memset(cells, 0, (REF_CELLS + 1) * sizeof(uint32_t));
     for (c = 0; c < C; c++) {
-        corner_position(x, c, p);
-        cells[ref_cell(lo[ch], hi[ch], p[ch]) + 1]++;
+        uint32_t cell = cell_of[x->tri[c / 3].w[c % 3]];
+        if (want[cell])
+            cells[cell + 1]++;
     }
     for (i = 1; i <= REF_CELLS; i++)
         cells[i] += cells[i - 1];
     for (c = 0; c < C; c++) {
+        uint32_t w = x->tri[c / 3].w[c % 3], cell = cell_of[w];
         ref_vert *r;
-        corner_position(x, c, p);
-        r = x->order + cells[ref_cell(lo[ch], hi[ch], p[ch])]++;
-        memcpy(r->p, p, sizeof p);
+        if (!want[cell])
+            continue;
+        r = x->order + cells[cell]++;
+        corner_position(x, c, r->p);
         r->corner = (uint32_t)c;
-        r->vertex = x->tri[c / 3].w[c % 3];
+        r->vertex = w;
     }
     /* cells[i] is now where cell i ends. */
     for (i = 0; i < REF_CELLS; i++) {
         size_t begin = i ? cells[i - 1] : 0;
-        if (cells[i] - begin >= 2)
+        if (want[i] && cells[i] - begin >= 2)
             ref_weld_cell(x, x->order + begin, cells[i] - begin);
     }
+}
+
+/* The reference's welded index of a class: a corner of it, so between its
+ * first and last corner. */
+static inline uint32_t ref_key(const mikk_ctx *x, const uint32_t *first, uint32_t v)
+{
+    return x->vclass[v] != NONE ? x->vclass[v] : first[v];
+}
+
+/* Finds the reference's largest edge key (the larger of its ends' welded
+ * indices is not part of it: the smaller end's) and whether the face-order
+ * rule paired an edge of that key, welding as the reference does only the
+ * cells that can decide it. A class's index lies between its first and last
+ * corner, so an edge's key lies between the smaller of its ends' first
+ * corners and the smaller of their last ones: edges whose upper bound is
+ * below the largest lower bound cannot hold the largest key. In a mesh
+ * whose triangles are in a coherent order, the others are few. Leaves the
+ * region `table` (unused after the weld) holding first, last and cell_of,
+ * and `want` the cells welded. */
+static bool ref_final_run_paired(mikk_ctx *x, unsigned char *want)
+{
+    const mikk_tri *tri = x->tri;
+    size_t V = x->m.vertex_count, C = x->m.corner_count, T = x->m.triangle_count, c, v, t;
+    uint32_t *first = x->table, *last = first + V, *cell_of = last + V, bound = 0, largest = 0;
+    bool any = false, paired = false;
+    ref_grid g;
+    int i;
+    memset(x->vclass, 0xFF, V * sizeof(uint32_t));
+    memset(first, 0xFF, V * sizeof(uint32_t));
     for (c = 0; c < C; c++) {
-        uint32_t *key = corner_class(x, (uint32_t)c);
-        if (*key == NONE)
-            *key = (uint32_t)c;
+        uint32_t w = tri[c / 3].w[c % 3];
+        if (first[w] == NONE)
+            first[w] = (uint32_t)c;
+        last[w] = (uint32_t)c;
     }
+    g = ref_grid_of(x, first);
+    for (v = 0; v < V; v++)
+        if (first[v] != NONE) {
+            float p[3];
+            position(x, (uint32_t)v, p);
+            cell_of[v] = (uint32_t)ref_cell(g.lo, g.hi, p[g.ch]);
+        }
+    for (t = 0; t < T; t++)
+        if (!(tri[t].flags & TRI_DEGENERATE))
+            for (i = 0; i < 3; i++) {
+                uint32_t a = first[tri[t].w[i]], b = first[tri[t].w[i == 2 ? 0 : i + 1]], low = a < b ? a : b;
+                if (!any || low > bound)
+                    bound = low;
+                any = true;
+            }
+    if (!any)
+        return false;
+    memset(want, 0, REF_CELLS);
+    for (t = 0; t < T; t++)
+        if (!(tri[t].flags & TRI_DEGENERATE))
+            for (i = 0; i < 3; i++) {
+                uint32_t wa = tri[t].w[i], wb = tri[t].w[i == 2 ? 0 : i + 1];
+                if (last[wa] >= bound && last[wb] >= bound)
+                    want[cell_of[wa]] = want[cell_of[wb]] = 1;
+            }
+    ref_weld_cells(x, cell_of, want);
+    /* Every edge that can hold the largest key now has its ends' indices. */
+    any = false;
+    for (t = 0; t < T; t++)
+        if (!(tri[t].flags & TRI_DEGENERATE))
+            for (i = 0; i < 3; i++) {
+                uint32_t wa = tri[t].w[i], wb = tri[t].w[i == 2 ? 0 : i + 1], a, b, low;
+                if (last[wa] < bound || last[wb] < bound)
+                    continue;
+                a = ref_key(x, first, wa);
+                b = ref_key(x, first, wb);
+                low = a < b ? a : b;
+                if (!any || low > largest) {
+                    largest = low;
+                    paired = false;
+                }
+                any = true;
+                if (low == largest)
+                    paired |= tri[t].nb[i] != NONE;
+            }
+    return paired;
+}
+
+/* vclass[class] = the reference's welded index of every class, after
+ * ref_final_run_paired welded the cells in `want`: the other cells, then
+ * each class left NONE gets its first corner. */
+static void ref_indices(mikk_ctx *x, unsigned char *want)
+{
+    size_t V = x->m.vertex_count, v, i;
+    const uint32_t *first = x->table, *cell_of = first + 2 * V;
+    for (i = 0; i < REF_CELLS; i++)
+        want[i] = !want[i];
+    ref_weld_cells(x, cell_of, want);
+    for (v = 0; v < V; v++)
+        if (x->vclass[v] == NONE)
+            x->vclass[v] = first[v];
 }
 
 static inline uint32_t ref_next_seed(uint32_t seed)
@@ -981,8 +1095,11 @@ static void pair_final_run(mikk_ctx *x)
     size_t T = x->m.triangle_count, t, n = 0, m = 0, begin;
     uint32_t largest = 0;
     bool paired = false;
+    unsigned char want[REF_CELLS];
     int i;
-    ref_indices(x);
+    if (!ref_final_run_paired(x, want))
+        return;
+    ref_indices(x, want);
     for (t = 0; t < T; t++)
         if (!(tri[t].flags & TRI_DEGENERATE))
             for (i = 0; i < 3; i++) {
