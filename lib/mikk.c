@@ -1597,7 +1597,17 @@ static void groups_by_fan(mikk_ctx *x)
 
 /* ---- Stage 6: degenerate triangles ---- */
 
-static void inherit_degenerate(mikk_ctx *x)
+static const float mikk_unreached[4] = { 1.0f, 0.0f, 0.0f, -1.0f };
+
+/* Corners no group reaches keep the reference's initial space. */
+static void put_unreached(float *o)
+{
+    tbni_putf(o, mikk_unreached, 4);
+}
+
+/* Gives degenerate triangles' corners their tangents; `fill` gives the
+ * others (1, 0, 0, -1) too, when nothing wrote them before. */
+static void inherit_degenerate(mikk_ctx *x, bool fill)
 {
     size_t t;
     /* The weld's classes are in the triangle records now: reuse their array
@@ -1621,6 +1631,8 @@ static void inherit_degenerate(mikk_ctx *x)
             uint32_t src = first[x->tri[t].w[k]];
             if (src != NONE)
                 memcpy(x->out + 4 * c, x->out + 4 * (size_t)src, 4 * sizeof(float));
+            else if (fill)
+                put_unreached(x->out + 4 * c);
         }
     }
 }
@@ -1634,6 +1646,7 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     unsigned char *base;
     size_t c;
     unsigned seen;
+    bool by_walk;
 
     status = tbni_mesh_check(mesh, TBNI_NEED_POSITIONS | TBNI_NEED_NORMALS | TBNI_NEED_TEXCOORDS, &x.m);
     if (status != TBN_OK)
@@ -1663,25 +1676,27 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     x.table_mask = L.table_slots - 1;
     x.out = corner_tangents;
 
-    /* Corners no group reaches keep the reference's initial space. */
-    for (c = 0; c < x.m.corner_count; c++) {
-        static const float unreached[4] = { 1.0f, 0.0f, 0.0f, -1.0f };
-        tbni_putf(corner_tangents + 4 * c, unreached, 4);
-    }
     weld(&x);
     seen = triangle_pass(&x, level);
+    /* The walk may leave corners of "group with any" triangles unreached;
+     * the fans reach every corner of a good triangle, so there only the
+     * degenerate triangles' corners are filled, after the groups. */
+    by_walk = walk || (seen & TRI_ANY);
+    if (by_walk)
+        for (c = 0; c < x.m.corner_count; c++)
+            put_unreached(corner_tangents + 4 * c);
     build_fans(&x);
     if (walk)
         pair_edges_in_face_order(&x);
     else
         pair_edges(&x);
     pair_final_run(&x);
-    if ((seen & TRI_ANY) || walk)
+    if (by_walk)
         groups_by_walk(&x);
     else
         groups_by_fan(&x);
     if (seen & TRI_DEGENERATE)
-        inherit_degenerate(&x);
+        inherit_degenerate(&x, !by_walk);
     return TBN_OK;
 }
 
