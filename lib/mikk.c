@@ -884,24 +884,31 @@ static ref_grid ref_grid_of(const mikk_ctx *x, const uint32_t *first)
  * keeps NONE, which stands for its first corner. */
 static void ref_weld_cells(mikk_ctx *x, const uint32_t *cell_of, const unsigned char *want)
 {
-    size_t C = x->m.corner_count, c, i;
+    size_t C = x->m.corner_count, c, i, n = 0, room = C / 5 * 4;
     uint32_t *cells = x->cells;
+    /* The wanted corners, listed where their records will not reach while
+     * they are at most 4/5 of all (a record is 5 words); else found again. */
+    uint32_t *list = (uint32_t *)(void *)x->order + 4 * C;
     memset(cells, 0, (REF_CELLS + 1) * sizeof(uint32_t));
     for (c = 0; c < C; c++) {
         uint32_t cell = cell_of[x->tri[c / 3].w[c % 3]];
-        if (want[cell])
+        if (want[cell]) {
             cells[cell + 1]++;
+            if (n < room)
+                list[n] = (uint32_t)c;
+            n++;
+        }
     }
     for (i = 1; i <= REF_CELLS; i++)
         cells[i] += cells[i - 1];
-    for (c = 0; c < C; c++) {
-        uint32_t w = x->tri[c / 3].w[c % 3], cell = cell_of[w];
+    for (i = 0, c = 0; n <= room ? i < n : c < C; i++, c++) {
+        uint32_t corner = n <= room ? list[i] : (uint32_t)c, w = x->tri[corner / 3].w[corner % 3], cell = cell_of[w];
         ref_vert *r;
         if (!want[cell])
             continue;
         r = x->order + cells[cell]++;
-        corner_position(x, c, r->p);
-        r->corner = (uint32_t)c;
+        corner_position(x, corner, r->p);
+        r->corner = corner;
         r->vertex = w;
     }
     /* cells[i] is now where cell i ends. */
@@ -932,27 +939,22 @@ static inline uint32_t ref_key(const mikk_ctx *x, const uint32_t *first, uint32_
 static bool ref_final_run_paired(mikk_ctx *x, unsigned char *want)
 {
     const mikk_tri *tri = x->tri;
-    size_t V = x->m.vertex_count, C = x->m.corner_count, T = x->m.triangle_count, c, v, t;
-    uint32_t *first = x->table, *last = first + V, *cell_of = last + V, bound = 0, largest = 0;
+    size_t V = x->m.vertex_count, T = x->m.triangle_count, v, t, n = 0, j;
+    uint32_t *first = x->table, *last = first + V, *cell_of = last + V, *candidates = x->members, bound = 0,
+             largest = 0;
     bool any = false, paired = false;
     ref_grid g;
     int i;
     memset(x->vclass, 0xFF, V * sizeof(uint32_t));
     memset(first, 0xFF, V * sizeof(uint32_t));
-    for (c = 0; c < C; c++) {
-        uint32_t w = tri[c / 3].w[c % 3];
-        if (first[w] == NONE)
-            first[w] = (uint32_t)c;
-        last[w] = (uint32_t)c;
-    }
-    g = ref_grid_of(x, first);
-    for (v = 0; v < V; v++)
-        if (first[v] != NONE) {
-            float p[3];
-            position(x, (uint32_t)v, p);
-            cell_of[v] = (uint32_t)ref_cell(g.lo, g.hi, p[g.ch]);
+    for (t = 0; t < T; t++) {
+        for (i = 0; i < 3; i++) {
+            uint32_t w = tri[t].w[i];
+            if (first[w] == NONE)
+                first[w] = (uint32_t)(3 * t + (size_t)i);
+            last[w] = (uint32_t)(3 * t + (size_t)i);
         }
-    for (t = 0; t < T; t++)
+        /* The ends' first corners are known once the triangle is. */
         if (!(tri[t].flags & TRI_DEGENERATE))
             for (i = 0; i < 3; i++) {
                 uint32_t a = first[tri[t].w[i]], b = first[tri[t].w[i == 2 ? 0 : i + 1]], low = a < b ? a : b;
@@ -960,36 +962,52 @@ static bool ref_final_run_paired(mikk_ctx *x, unsigned char *want)
                     bound = low;
                 any = true;
             }
+    }
     if (!any)
         return false;
+    g = ref_grid_of(x, first);
+    for (v = 0; v < V; v++)
+        if (first[v] != NONE) {
+            float p[3];
+            position(x, (uint32_t)v, p);
+            cell_of[v] = (uint32_t)ref_cell(g.lo, g.hi, p[g.ch]);
+        }
+    /* The edges that can hold the largest key, listed while members (T
+     * words) has room for them; else found again. */
     memset(want, 0, REF_CELLS);
     for (t = 0; t < T; t++)
         if (!(tri[t].flags & TRI_DEGENERATE))
             for (i = 0; i < 3; i++) {
                 uint32_t wa = tri[t].w[i], wb = tri[t].w[i == 2 ? 0 : i + 1];
-                if (last[wa] >= bound && last[wb] >= bound)
+                if (last[wa] >= bound && last[wb] >= bound) {
                     want[cell_of[wa]] = want[cell_of[wb]] = 1;
+                    if (n < T)
+                        candidates[n] = (uint32_t)(3 * t + (size_t)i);
+                    n++;
+                }
             }
     ref_weld_cells(x, cell_of, want);
     /* Every edge that can hold the largest key now has its ends' indices. */
     any = false;
-    for (t = 0; t < T; t++)
-        if (!(tri[t].flags & TRI_DEGENERATE))
-            for (i = 0; i < 3; i++) {
-                uint32_t wa = tri[t].w[i], wb = tri[t].w[i == 2 ? 0 : i + 1], a, b, low;
-                if (last[wa] < bound || last[wb] < bound)
-                    continue;
-                a = ref_key(x, first, wa);
-                b = ref_key(x, first, wb);
-                low = a < b ? a : b;
-                if (!any || low > largest) {
-                    largest = low;
-                    paired = false;
-                }
-                any = true;
-                if (low == largest)
-                    paired |= tri[t].nb[i] != NONE;
-            }
+    for (j = 0; j < (n <= T ? n : 3 * T); j++) {
+        uint32_t e = n <= T ? candidates[j] : (uint32_t)j, te = e / 3, ie = e % 3, wa, wb, a, b, low;
+        if (tri[te].flags & TRI_DEGENERATE)
+            continue;
+        wa = tri[te].w[ie];
+        wb = tri[te].w[ie == 2 ? 0 : ie + 1];
+        if (last[wa] < bound || last[wb] < bound)
+            continue;
+        a = ref_key(x, first, wa);
+        b = ref_key(x, first, wb);
+        low = a < b ? a : b;
+        if (!any || low > largest) {
+            largest = low;
+            paired = false;
+        }
+        any = true;
+        if (low == largest)
+            paired |= tri[te].nb[ie] != NONE;
+    }
     return paired;
 }
 
