@@ -330,10 +330,13 @@ static void weld(mikk_ctx *x)
             if (first[x->vclass[v]] != NONE)
                 x->vclass[v] = first[x->vclass[v]];
     }
-    for (c = 0; c < C; c++) {
+    for (c = 0; c < C; c += 3) {
         mikk_tri *r = x->tri + c / 3;
-        r->w[c % 3] = x->vclass[tbni_corner_vertex(&x->m, c)];
-        r->nb[c % 3] = NONE;
+        int k;
+        for (k = 0; k < 3; k++) {
+            r->w[k] = x->vclass[tbni_corner_vertex(&x->m, c + (size_t)k)];
+            r->nb[k] = NONE;
+        }
     }
 }
 
@@ -426,12 +429,10 @@ static void triangle_scalar(mikk_ctx *x, size_t t)
     }
 }
 
-/* Stage 2 over every triangle, with the widest kernel `level` allows;
- * returns the union of the triangles' flags. */
-static unsigned triangle_pass(mikk_ctx *x, tbni_level level)
+/* Stage 2 over every triangle, with the widest kernel `level` allows. */
+static void triangle_pass(mikk_ctx *x, tbni_level level)
 {
     size_t t = 0, T = x->m.triangle_count;
-    unsigned seen = 0;
     const tbni_level have = tbni_level_have(level);
 #if defined(TBNI_AVX2)
     if (have >= TBNI_LEVEL_AVX2)
@@ -444,21 +445,21 @@ static unsigned triangle_pass(mikk_ctx *x, tbni_level level)
     (void)have;
     for (; t < T; t++)
         triangle_scalar(x, t);
-    for (t = 0; t < T; t++)
-        seen |= x->tri[t].flags;
-    return seen;
 }
 
 /* ---- Stage 3: edge pairing ---- */
 
 /* fan(v) = fan[fan_off[v] .. fan_off[v + 1]): the corners of good triangles
- * welded to v, in ascending order (a counting sort, one pass each way). */
-static void build_fans(mikk_ctx *x)
+ * welded to v, in ascending order (a counting sort, one pass each way).
+ * Returns the union of the triangles' flags. */
+static unsigned build_fans(mikk_ctx *x)
 {
     size_t t, v, V = x->m.vertex_count;
     uint32_t *off = x->fan_off;
+    unsigned seen = 0;
     memset(off, 0, (V + 2) * sizeof(uint32_t));
     for (t = 0; t < x->m.triangle_count; t++) {
+        seen |= x->tri[t].flags;
         if (x->tri[t].flags & TRI_DEGENERATE)
             continue;
         off[x->tri[t].w[0] + 2]++;
@@ -474,6 +475,7 @@ static void build_fans(mikk_ctx *x)
         for (k = 0; k < 3; k++)
             x->fan[off[x->tri[t].w[k] + 1]++] = (uint32_t)(3 * t + (size_t)k);
     }
+    return seen;
 }
 
 static inline uint32_t next_corner(uint32_t c)
@@ -1695,7 +1697,8 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     x.out = corner_tangents;
 
     weld(&x);
-    seen = triangle_pass(&x, level);
+    triangle_pass(&x, level);
+    seen = build_fans(&x);
     /* The walk may leave corners of "group with any" triangles unreached;
      * the fans reach every corner of a good triangle, so there only the
      * degenerate triangles' corners are filled, after the groups. */
@@ -1703,7 +1706,6 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     if (by_walk)
         for (c = 0; c < x.m.corner_count; c++)
             put_unreached(corner_tangents + 4 * c);
-    build_fans(&x);
     if (walk)
         pair_edges_in_face_order(&x);
     else
