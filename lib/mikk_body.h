@@ -65,24 +65,36 @@ KFN vd k_acos_d(vd x)
     return D_OR(D_AND(small, r_small), D_ANDNOT(small, r_big));
 }
 
-/* tbni_mikk_acos on every lane. */
-KFN void k_acos(vf cosine, float out[W])
+/* Lanes (of W / 2) where acos_rounding_is_safe(r) fails, as the even bits
+ * of a float-lane mask: the test on each double's low 32 bits. */
+KFN int k_acos_unsafe(vd r)
 {
+    vi low = I_SUB(I_AND(CAST_DI(r), I_SET1(0x1FFFFFFF)), I_SET1(0x10000000 - 0x1000));
+    return F_MOVEMASK(CAST_IF(I_CMPEQ(I_AND(low, I_SET1(~0x1FFF)), I_ZERO()))) & (0x5555 & ((1 << W) - 1));
+}
+
+/* tbni_mikk_acos on every lane: the rounded polynomial, unless a lane is
+ * too close to a rounding boundary, where the lanes take the scalar path. */
+KFN vf k_acos(vf cosine)
+{
+    vd lo = k_acos_d(F_TO_D_LO(cosine)), hi = k_acos_d(F_TO_D_HI(cosine));
     double r[W];
-    float c[W];
+    float c[W], out[W];
     int lane;
-    D_STOREU(r, k_acos_d(F_TO_D_LO(cosine)));
-    D_STOREU(r + W / 2, k_acos_d(F_TO_D_HI(cosine)));
+    if (!(k_acos_unsafe(lo) | k_acos_unsafe(hi)))
+        return v_d_to_f(lo, hi);
+    D_STOREU(r, lo);
+    D_STOREU(r + W / 2, hi);
     F_STOREU(c, cosine);
     for (lane = 0; lane < W; lane++)
         out[lane] = acos_rounding_is_safe(r[lane]) ? (float)r[lane] : tbni_mikk_acos_libm(c[lane]);
+    return F_LOADU(out);
 }
 
 /* Triangles t .. t + W - 1. Degenerate lanes compute values nobody reads. */
 KFN_LOOP void k_triangles(const tbni_mesh *m, mikk_tri *tri, float *cf, size_t t)
 {
     float g[3][8][W]; /* per corner: p xyz, uv, n xyz; per lane */
-    float angles[W];
     vf p[3][3], n[3][3], d1[3], d2[3], os[3], ot[3], ds[3], dt[3];
     vf t21x, t21y, t31x, t31y, area, degenerate, preserving, good, abs_area, len_s, len_t, sign, nz_s, nz_t;
     int lane, k, j, any_bits, degenerate_bits, preserving_bits;
@@ -165,14 +177,13 @@ KFN_LOOP void k_triangles(const tbni_mesh *m, mikk_tri *tri, float *cf, size_t t
         cosine = k_dot3(v1, v2);
         cosine = k_select(F_CMPGT(cosine, F_SET1(1.0f)), F_SET1(1.0f), cosine);
         cosine = k_select(F_CMPLT(cosine, F_SET1(-1.0f)), F_SET1(-1.0f), cosine);
-        k_acos(cosine, angles);
         {
             vf fields[8];
             for (j = 0; j < 3; j++) {
                 fields[j] = s[j];
                 fields[3 + j] = tt[j];
             }
-            fields[6] = F_LOADU(angles);
+            fields[6] = k_acos(cosine);
             fields[7] = F_ANDNOT(good, F_SET1(1.0f)); /* 1 marks "group with any" */
             /* Lane l's record is corner 3 (t + l) + k: 24 floats apart. */
             store_records(cf + 8 * (3 * t + (size_t)k), fields);

@@ -50,6 +50,7 @@ typedef __m256d vd;
 #define F_MULSUB _mm256_fmsub_ps
 #define CAST_FI _mm256_castps_si256
 #define CAST_IF _mm256_castsi256_ps
+#define CAST_DI _mm256_castpd_si256 /* a double vector's bits as 32-bit integers, low half first */
 
 #define I_SET1 _mm256_set1_epi32
 #define I_ZERO _mm256_setzero_si256

@@ -56,6 +56,7 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define F_MULSUB(a, b, c) _mm_sub_ps(_mm_mul_ps((a), (b)), (c))
 #define CAST_FI _mm_castps_si128
 #define CAST_IF _mm_castsi128_ps
+#define CAST_DI _mm_castpd_si128 /* a double vector's bits as 32-bit integers, low half first */
 
 #define I_SET1 _mm_set1_epi32
 #define I_ZERO _mm_setzero_si128
