@@ -761,6 +761,45 @@ static bool ref_next_range(ref_range *r, ref_range *stack, size_t *top, ptrdiff_
     return true;
 }
 
+#ifndef REF_SPLIT_CHUNK
+#define REF_SPLIT_CHUNK 256
+#endif
+
+/* The reference's split of v[lo .. hi] at sep along axis ch, with its
+ * swaps; returns where the part at or above sep begins. Its loop swaps the
+ * first element from the left that is not below sep with the first from the
+ * right that is, and so on while the one lies left of the other: that is,
+ * the elements not below sep left of the split point with those below it
+ * right of it, in order, pair by pair. Here they are listed a chunk at a
+ * time without a branch on the data, which the reference's loop takes on
+ * every element and no predictor foresees. */
+static size_t ref_partition(ref_vert *v, size_t lo, size_t hi, int ch, float sep)
+{
+    uint32_t left[REF_SPLIT_CHUNK], right[REF_SPLIT_CHUNK];
+    size_t i, split = lo, a = lo, b = hi + 1;
+    for (i = lo; i <= hi; i++)
+        split += v[i].p[ch] < sep;
+    /* As many misplaced elements on each side, so the lists fill alike. */
+    for (;;) {
+        size_t nl = 0, nr = 0, j;
+        for (; nl < REF_SPLIT_CHUNK && a < split; a++) {
+            left[nl] = (uint32_t)a;
+            nl += !(v[a].p[ch] < sep);
+        }
+        for (; nr < REF_SPLIT_CHUNK && b > split; b--) {
+            right[nr] = (uint32_t)(b - 1);
+            nr += v[b - 1].p[ch] < sep;
+        }
+        for (j = 0; j < nl && j < nr; j++) {
+            ref_vert tmp = v[left[j]];
+            v[left[j]] = v[right[j]];
+            v[right[j]] = tmp;
+        }
+        if (a >= split && b <= split)
+            return split;
+    }
+}
+
 /* The reference's MergeVertsFast over one cell: split at the middle of the
  * bounding box's longest side, with its swaps, until a range's values along
  * that side no longer straddle the middle; there, each vertex's first corner
@@ -803,34 +842,8 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
                     *key = v[l].corner;
             }
         } else if (isfinite(sep)) {
-            il = (ptrdiff_t)lo;
-            ir = (ptrdiff_t)hi;
-            while (il < ir) {
-                bool left_ready = false, right_ready = false;
-                while (!left_ready && il < ir) {
-                    left_ready = !(v[il].p[ch] < sep);
-                    if (!left_ready)
-                        ++il;
-                }
-                while (!right_ready && il < ir) {
-                    right_ready = v[ir].p[ch] < sep;
-                    if (!right_ready)
-                        --ir;
-                }
-                if (left_ready && right_ready) {
-                    ref_vert tmp = v[il];
-                    v[il] = v[ir];
-                    v[ir] = tmp;
-                    ++il;
-                    --ir;
-                }
-            }
-            if (il == ir) {
-                if (v[ir].p[ch] < sep)
-                    ++il;
-                else
-                    --ir;
-            }
+            il = (ptrdiff_t)ref_partition(v, lo, hi, ch, sep);
+            ir = il - 1;
             has_left = (ptrdiff_t)lo < ir;
             has_right = il < (ptrdiff_t)hi;
         }
