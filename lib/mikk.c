@@ -1216,6 +1216,13 @@ static inline bool within_89_degrees(const float u[3], const float v[3])
     return d > 0.0f && d * d > 1e-4f * (tbni_dot3f(u, u) * tbni_dot3f(v, v));
 }
 
+/* The same, given u . u. */
+static inline bool within_89_degrees_of(const float u[3], float uu, const float v[3])
+{
+    float d = tbni_dot3f(u, v);
+    return d > 0.0f && d * d > 1e-4f * (uu * tbni_dot3f(v, v));
+}
+
 /* Normalises a sum of weighted derivatives; (1, 0, 0) if it is not finite,
  * which only input overflowing float arithmetic reaches (the reference then
  * answers NaN). */
@@ -1557,7 +1564,7 @@ static void groups_by_fan(mikk_ctx *x)
     for (v = 0; v < x->m.vertex_count; v++) {
         unsigned char parent[FAN_LOCAL], root[FAN_LOCAL], unsplit[FAN_LOCAL], orient[FAN_LOCAL];
         uint32_t left[FAN_LOCAL];
-        float acc[FAN_LOCAL][3];
+        float acc[FAN_LOCAL][3], ref_tt[FAN_LOCAL];
         const float *ref[FAN_LOCAL];
         const uint32_t *f = fan + off[v];
         unsigned k = off[v + 1] - off[v], i, q;
@@ -1593,14 +1600,17 @@ static void groups_by_fan(mikk_ctx *x)
             else
                 parent[a] = (unsigned char)b;
         }
+        /* A parent is never after its child (the unions and the halving
+         * keep that), so in ascending order the parent's root is known. */
         for (i = 0; i < k; i++) {
-            unsigned r = root[i] = (unsigned char)uf_find(parent, i);
+            unsigned r = root[i] = parent[i] == i ? (unsigned char)i : root[parent[i]];
             const float *d = x->cf + 8 * (size_t)f[i];
             if (r == i) {
                 acc[r][0] = acc[r][1] = acc[r][2] = 0.0f;
                 ref[r] = d;
+                ref_tt[r] = tbni_dot3f(d + 3, d + 3);
                 unsplit[r] = 1;
-            } else if (!(tbni_dot3f(ref[r], d) > 0.01f && within_89_degrees(ref[r] + 3, d + 3))) {
+            } else if (!(tbni_dot3f(ref[r], d) > 0.01f && within_89_degrees_of(ref[r] + 3, ref_tt[r], d + 3))) {
                 unsplit[r] = 0;
             }
             acc[r][0] = acc[r][0] + d[6] * d[0];
