@@ -210,6 +210,9 @@ typedef struct mikk_ctx {
     float *cf;
     size_t table_mask;
     float *out;
+    unsigned seen;      /* the union of the triangles' flags */
+    uint32_t run_bound; /* the final run's lower bound (build_fans) */
+    bool run_edges;     /* whether there is a good triangle */
 } mikk_ctx;
 
 static inline void load_key(const mikk_ctx *x, size_t v, float key[8])
@@ -451,21 +454,42 @@ static void triangle_pass(mikk_ctx *x, tbni_level level)
 
 /* fan(v) = fan[fan_off[v] .. fan_off[v + 1]): the corners of good triangles
  * welded to v, in ascending order (a counting sort, one pass each way).
- * Returns the union of the triangles' flags. */
+ * Returns the union of the triangles' flags. Its pass over the triangles
+ * also finds, for the final run (ref_final_run_paired), each class's first
+ * and last corner (in the region `table`, unused after the weld) and the
+ * largest of the edges' smaller first corners: a triangle's ends' first
+ * corners are known once the triangle is seen. */
 static unsigned build_fans(mikk_ctx *x)
 {
     size_t t, v, V = x->m.vertex_count;
-    uint32_t *off = x->fan_off;
+    uint32_t *off = x->fan_off, *first = x->table, *last = first + V, bound = 0;
     unsigned seen = 0;
+    bool edges = false;
     memset(off, 0, (V + 2) * sizeof(uint32_t));
+    memset(first, 0xFF, V * sizeof(uint32_t));
     for (t = 0; t < x->m.triangle_count; t++) {
-        seen |= x->tri[t].flags;
-        if (x->tri[t].flags & TRI_DEGENERATE)
+        const mikk_tri *r = x->tri + t;
+        int k;
+        seen |= r->flags;
+        for (k = 0; k < 3; k++) {
+            uint32_t c = (uint32_t)(3 * t + (size_t)k);
+            if (first[r->w[k]] == NONE)
+                first[r->w[k]] = c;
+            last[r->w[k]] = c;
+        }
+        if (r->flags & TRI_DEGENERATE)
             continue;
-        off[x->tri[t].w[0] + 2]++;
-        off[x->tri[t].w[1] + 2]++;
-        off[x->tri[t].w[2] + 2]++;
+        for (k = 0; k < 3; k++) {
+            uint32_t a = first[r->w[k]], b = first[r->w[k == 2 ? 0 : k + 1]], low = a < b ? a : b;
+            if (low > bound)
+                bound = low;
+            off[r->w[k] + 2]++;
+        }
+        edges = true;
     }
+    x->seen = seen;
+    x->run_bound = bound;
+    x->run_edges = edges;
     for (v = 2; v < V + 2; v++)
         off[v] += off[v - 1];
     for (t = 0; t < x->m.triangle_count; t++) {
@@ -899,25 +923,50 @@ static ref_grid ref_grid_of(const mikk_ctx *x, const uint32_t *first)
  * keeps NONE, which stands for its first corner. */
 static void ref_weld_cells(mikk_ctx *x, const uint32_t *cell_of, const unsigned char *want)
 {
-    size_t C = x->m.corner_count, c, i, n = 0, room = C / 5 * 4;
+    size_t C = x->m.corner_count, V = x->m.vertex_count, c, i, v, n = 0, room = C / 5 * 4;
     uint32_t *cells = x->cells;
     /* The wanted corners, listed where their records will not reach while
      * they are at most 4/5 of all (a record is 5 words); else found again. */
     uint32_t *list = (uint32_t *)(void *)x->order + 4 * C;
+    bool listed = false;
     memset(cells, 0, (REF_CELLS + 1) * sizeof(uint32_t));
-    for (c = 0; c < C; c++) {
-        uint32_t cell = cell_of[x->tri[c / 3].w[c % 3]];
-        if (want[cell]) {
-            cells[cell + 1]++;
-            if (n < room)
-                list[n] = (uint32_t)c;
-            n++;
+    if (!(x->seen & TRI_DEGENERATE)) {
+        /* Then the fans hold every corner: when the wanted cells hold few,
+         * their classes' fans list them, sorted here into corner order. */
+        const uint32_t *off = x->fan_off;
+        for (v = 0; v < V; v++)
+            if (off[v + 1] > off[v] && want[cell_of[v]])
+                n += off[v + 1] - off[v];
+        if (n <= C / 64) {
+            n = 0;
+            for (v = 0; v < V; v++)
+                if (off[v + 1] > off[v] && want[cell_of[v]]) {
+                    memcpy(list + n, x->fan + off[v], (off[v + 1] - off[v]) * sizeof(uint32_t));
+                    n += off[v + 1] - off[v];
+                }
+            sort_u32(list, n);
+            for (i = 0; i < n; i++)
+                cells[cell_of[x->tri[list[i] / 3].w[list[i] % 3]] + 1]++;
+            listed = true;
         }
+    }
+    if (!listed) {
+        n = 0;
+        for (c = 0; c < C; c++) {
+            uint32_t cell = cell_of[x->tri[c / 3].w[c % 3]];
+            if (want[cell]) {
+                cells[cell + 1]++;
+                if (n < room)
+                    list[n] = (uint32_t)c;
+                n++;
+            }
+        }
+        listed = n <= room;
     }
     for (i = 1; i <= REF_CELLS; i++)
         cells[i] += cells[i - 1];
-    for (i = 0, c = 0; n <= room ? i < n : c < C; i++, c++) {
-        uint32_t corner = n <= room ? list[i] : (uint32_t)c, w = x->tri[corner / 3].w[corner % 3], cell = cell_of[w];
+    for (i = 0, c = 0; listed ? i < n : c < C; i++, c++) {
+        uint32_t corner = listed ? list[i] : (uint32_t)c, w = x->tri[corner / 3].w[corner % 3], cell = cell_of[w];
         ref_vert *r;
         if (!want[cell])
             continue;
@@ -948,38 +997,22 @@ static inline uint32_t ref_key(const mikk_ctx *x, const uint32_t *first, uint32_
  * corner, so an edge's key lies between the smaller of its ends' first
  * corners and the smaller of their last ones: edges whose upper bound is
  * below the largest lower bound cannot hold the largest key. In a mesh
- * whose triangles are in a coherent order, the others are few. Leaves the
- * region `table` (unused after the weld) holding first, last and cell_of,
- * and `want` the cells welded. */
+ * whose triangles are in a coherent order, the others are few. The first
+ * and last corners and the lower bound are build_fans'; adds each class's
+ * cell (cell_of) to them in the region `table`, and leaves `want` the cells
+ * welded. */
 static bool ref_final_run_paired(mikk_ctx *x, unsigned char *want)
 {
     const mikk_tri *tri = x->tri;
     size_t V = x->m.vertex_count, T = x->m.triangle_count, v, t, n = 0, j;
-    uint32_t *first = x->table, *last = first + V, *cell_of = last + V, *candidates = x->members, bound = 0,
-             largest = 0;
+    uint32_t *first = x->table, *last = first + V, *cell_of = last + V, *candidates = x->members,
+             bound = x->run_bound, largest = 0;
     bool any = false, paired = false;
     ref_grid g;
     int i;
-    memset(x->vclass, 0xFF, V * sizeof(uint32_t));
-    memset(first, 0xFF, V * sizeof(uint32_t));
-    for (t = 0; t < T; t++) {
-        for (i = 0; i < 3; i++) {
-            uint32_t w = tri[t].w[i];
-            if (first[w] == NONE)
-                first[w] = (uint32_t)(3 * t + (size_t)i);
-            last[w] = (uint32_t)(3 * t + (size_t)i);
-        }
-        /* The ends' first corners are known once the triangle is. */
-        if (!(tri[t].flags & TRI_DEGENERATE))
-            for (i = 0; i < 3; i++) {
-                uint32_t a = first[tri[t].w[i]], b = first[tri[t].w[i == 2 ? 0 : i + 1]], low = a < b ? a : b;
-                if (!any || low > bound)
-                    bound = low;
-                any = true;
-            }
-    }
-    if (!any)
+    if (!x->run_edges)
         return false;
+    memset(x->vclass, 0xFF, V * sizeof(uint32_t));
     g = ref_grid_of(x, first);
     for (v = 0; v < V; v++)
         if (first[v] != NONE) {
