@@ -90,8 +90,9 @@ static bool mikk_layout_compute(size_t vertex_count, size_t corner_count, mikk_l
     if (vertex_count > MIKK_MAX_COUNT || corner_count > MIKK_MAX_COUNT)
         return false;
     /* The weld hashes every vertex, used by a corner or not, so the table
-     * must have room for all of them (at most half full). Its 2 slots >= 4V
-     * words then hold the 3V of the final run's bounds (ref_final_run_paired). */
+     * must have room for all of them (at most half full). Its 2 * slots >=
+     * 4V words later hold the final run's first, last and cell_of (3V words;
+     * build_fans, ref_final_run_paired). */
     while (slots < 2 * vertex_count)
         slots *= 2;
     L->table_slots = slots;
@@ -785,6 +786,8 @@ static bool ref_next_range(ref_range *r, ref_range *stack, size_t *top, ptrdiff_
     return true;
 }
 
+/* Entries of the split's lists at a time (a macro, so that a test build can
+ * make every chunk boundary occur). */
 #ifndef REF_SPLIT_CHUNK
 #define REF_SPLIT_CHUNK 256
 #endif
