@@ -90,7 +90,9 @@ static bool mikk_layout_compute(size_t vertex_count, size_t corner_count, mikk_l
     if (vertex_count > MIKK_MAX_COUNT || corner_count > MIKK_MAX_COUNT)
         return false;
     /* The weld hashes every vertex, used by a corner or not, so the table
-     * must have room for all of them (at most half full). */
+     * must have room for all of them (at most half full). Its 2 * slots >=
+     * 4V words later hold the final run's first, last and cell_of (3V words;
+     * build_fans, ref_final_run_paired). */
     while (slots < 2 * vertex_count)
         slots *= 2;
     L->table_slots = slots;
@@ -209,6 +211,9 @@ typedef struct mikk_ctx {
     float *cf;
     size_t table_mask;
     float *out;
+    unsigned seen;      /* the union of the triangles' flags */
+    uint32_t run_bound; /* the final run's lower bound (build_fans) */
+    bool run_edges;     /* whether there is a good triangle */
 } mikk_ctx;
 
 static inline void load_key(const mikk_ctx *x, size_t v, float key[8])
@@ -329,10 +334,13 @@ static void weld(mikk_ctx *x)
             if (first[x->vclass[v]] != NONE)
                 x->vclass[v] = first[x->vclass[v]];
     }
-    for (c = 0; c < C; c++) {
+    for (c = 0; c < C; c += 3) {
         mikk_tri *r = x->tri + c / 3;
-        r->w[c % 3] = x->vclass[tbni_corner_vertex(&x->m, c)];
-        r->nb[c % 3] = NONE;
+        int k;
+        for (k = 0; k < 3; k++) {
+            r->w[k] = x->vclass[tbni_corner_vertex(&x->m, c + (size_t)k)];
+            r->nb[k] = NONE;
+        }
     }
 }
 
@@ -425,12 +433,10 @@ static void triangle_scalar(mikk_ctx *x, size_t t)
     }
 }
 
-/* Stage 2 over every triangle, with the widest kernel `level` allows;
- * returns the union of the triangles' flags. */
-static unsigned triangle_pass(mikk_ctx *x, tbni_level level)
+/* Stage 2 over every triangle, with the widest kernel `level` allows. */
+static void triangle_pass(mikk_ctx *x, tbni_level level)
 {
     size_t t = 0, T = x->m.triangle_count;
-    unsigned seen = 0;
     const tbni_level have = tbni_level_have(level);
 #if defined(TBNI_AVX2)
     if (have >= TBNI_LEVEL_AVX2)
@@ -443,27 +449,48 @@ static unsigned triangle_pass(mikk_ctx *x, tbni_level level)
     (void)have;
     for (; t < T; t++)
         triangle_scalar(x, t);
-    for (t = 0; t < T; t++)
-        seen |= x->tri[t].flags;
-    return seen;
 }
 
 /* ---- Stage 3: edge pairing ---- */
 
 /* fan(v) = fan[fan_off[v] .. fan_off[v + 1]): the corners of good triangles
- * welded to v, in ascending order (a counting sort, one pass each way). */
-static void build_fans(mikk_ctx *x)
+ * welded to v, in ascending order (a counting sort, one pass each way).
+ * Returns the union of the triangles' flags. Its pass over the triangles
+ * also finds, for the final run (ref_final_run_paired), each class's first
+ * and last corner (in the region `table`, unused after the weld) and the
+ * largest of the edges' smaller first corners: a triangle's ends' first
+ * corners are known once the triangle is seen. */
+static unsigned build_fans(mikk_ctx *x)
 {
     size_t t, v, V = x->m.vertex_count;
-    uint32_t *off = x->fan_off;
+    uint32_t *off = x->fan_off, *first = x->table, *last = first + V, bound = 0;
+    unsigned seen = 0;
+    bool edges = false;
     memset(off, 0, (V + 2) * sizeof(uint32_t));
+    memset(first, 0xFF, V * sizeof(uint32_t));
     for (t = 0; t < x->m.triangle_count; t++) {
-        if (x->tri[t].flags & TRI_DEGENERATE)
+        const mikk_tri *r = x->tri + t;
+        int k;
+        seen |= r->flags;
+        for (k = 0; k < 3; k++) {
+            uint32_t c = (uint32_t)(3 * t + (size_t)k);
+            if (first[r->w[k]] == NONE)
+                first[r->w[k]] = c;
+            last[r->w[k]] = c;
+        }
+        if (r->flags & TRI_DEGENERATE)
             continue;
-        off[x->tri[t].w[0] + 2]++;
-        off[x->tri[t].w[1] + 2]++;
-        off[x->tri[t].w[2] + 2]++;
+        for (k = 0; k < 3; k++) {
+            uint32_t a = first[r->w[k]], b = first[r->w[k == 2 ? 0 : k + 1]], low = a < b ? a : b;
+            if (low > bound)
+                bound = low;
+            off[r->w[k] + 2]++;
+        }
+        edges = true;
     }
+    x->seen = seen;
+    x->run_bound = bound;
+    x->run_edges = edges;
     for (v = 2; v < V + 2; v++)
         off[v] += off[v - 1];
     for (t = 0; t < x->m.triangle_count; t++) {
@@ -473,6 +500,7 @@ static void build_fans(mikk_ctx *x)
         for (k = 0; k < 3; k++)
             x->fan[off[x->tri[t].w[k] + 1]++] = (uint32_t)(3 * t + (size_t)k);
     }
+    return seen;
 }
 
 static inline uint32_t next_corner(uint32_t c)
@@ -712,11 +740,6 @@ static inline size_t ref_cell(float lo, float hi, float v)
     return f < (float)REF_CELLS ? (size_t)f : REF_CELLS - 1;
 }
 
-static inline uint32_t *corner_class(const mikk_ctx *x, uint32_t c)
-{
-    return x->vclass + x->tri[c / 3].w[c % 3];
-}
-
 /* A range [lo, hi] of one of the reference's recursive splits, with the seed
  * its quicksort hands to the range's calls. */
 typedef struct ref_range {
@@ -763,6 +786,47 @@ static bool ref_next_range(ref_range *r, ref_range *stack, size_t *top, ptrdiff_
     return true;
 }
 
+/* Entries of the split's lists at a time (a macro, so that a test build can
+ * make every chunk boundary occur). */
+#ifndef REF_SPLIT_CHUNK
+#define REF_SPLIT_CHUNK 256
+#endif
+
+/* The reference's split of v[lo .. hi] at sep along axis ch, with its
+ * swaps; returns where the part at or above sep begins. Its loop swaps the
+ * first element from the left that is not below sep with the first from the
+ * right that is, and so on while the one lies left of the other: that is,
+ * the elements not below sep left of the split point with those below it
+ * right of it, in order, pair by pair. Here they are listed a chunk at a
+ * time without a branch on the data, which the reference's loop takes on
+ * every element and no predictor foresees. */
+static size_t ref_partition(ref_vert *v, size_t lo, size_t hi, int ch, float sep)
+{
+    uint32_t left[REF_SPLIT_CHUNK], right[REF_SPLIT_CHUNK];
+    size_t i, split = lo, a = lo, b = hi + 1;
+    for (i = lo; i <= hi; i++)
+        split += v[i].p[ch] < sep;
+    /* As many misplaced elements on each side, so the lists fill alike. */
+    for (;;) {
+        size_t nl = 0, nr = 0, j;
+        for (; nl < REF_SPLIT_CHUNK && a < split; a++) {
+            left[nl] = (uint32_t)a;
+            nl += !(v[a].p[ch] < sep);
+        }
+        for (; nr < REF_SPLIT_CHUNK && b > split; b--) {
+            right[nr] = (uint32_t)(b - 1);
+            nr += v[b - 1].p[ch] < sep;
+        }
+        for (j = 0; j < nl && j < nr; j++) {
+            ref_vert tmp = v[left[j]];
+            v[left[j]] = v[right[j]];
+            v[right[j]] = tmp;
+        }
+        if (a >= split && b <= split)
+            return split;
+    }
+}
+
 /* The reference's MergeVertsFast over one cell: split at the middle of the
  * bounding box's longest side, with its swaps, until a range's values along
  * that side no longer straddle the middle; there, each vertex's first corner
@@ -805,34 +869,8 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
                     *key = v[l].corner;
             }
         } else if (isfinite(sep)) {
-            il = (ptrdiff_t)lo;
-            ir = (ptrdiff_t)hi;
-            while (il < ir) {
-                bool left_ready = false, right_ready = false;
-                while (!left_ready && il < ir) {
-                    left_ready = !(v[il].p[ch] < sep);
-                    if (!left_ready)
-                        ++il;
-                }
-                while (!right_ready && il < ir) {
-                    right_ready = v[ir].p[ch] < sep;
-                    if (!right_ready)
-                        --ir;
-                }
-                if (left_ready && right_ready) {
-                    ref_vert tmp = v[il];
-                    v[il] = v[ir];
-                    v[ir] = tmp;
-                    ++il;
-                    --ir;
-                }
-            }
-            if (il == ir) {
-                if (v[ir].p[ch] < sep)
-                    ++il;
-                else
-                    --ir;
-            }
+            il = (ptrdiff_t)ref_partition(v, lo, hi, ch, sep);
+            ir = il - 1;
             has_left = (ptrdiff_t)lo < ir;
             has_right = il < (ptrdiff_t)hi;
         }
@@ -841,20 +879,29 @@ static void ref_weld_cell(mikk_ctx *x, ref_vert *v, size_t n)
     }
 }
 
-/* vclass[class] = the reference's welded index of that vertex, as a corner
- * index: its grid over the bounding box of every corner (with its min/max
- * update, which skips the max test when the min moved), then each cell. */
-static void ref_indices(mikk_ctx *x)
+/* The reference's first-level grid: the bounding box of every corner (with
+ * its min/max update, which skips the max test when the min moved) and its
+ * longest side. The box is taken over corner 0 and then each used class once
+ * (first[class] != NONE): the members of a class compare equal, so only the
+ * sign of a zero can differ, which neither the box's comparisons nor a cell
+ * index sees, and a NaN counts only as corner 0's own, as in the reference. */
+typedef struct ref_grid {
+    float lo, hi;
+    int ch;
+} ref_grid;
+
+static ref_grid ref_grid_of(const mikk_ctx *x, const uint32_t *first)
 {
-    size_t C = x->m.corner_count, c, i;
-    uint32_t *cells = x->cells;
     float lo[3], hi[3], p[3];
-    int ch = 0, k;
-    memset(x->vclass, 0xFF, x->m.vertex_count * sizeof(uint32_t));
+    ref_grid g;
+    size_t v;
+    int k;
     corner_position(x, 0, lo);
     memcpy(hi, lo, sizeof hi);
-    for (c = 1; c < C; c++) {
-        corner_position(x, c, p);
+    for (v = 0; v < x->m.vertex_count; v++) {
+        if (first[v] == NONE)
+            continue;
+        position(x, (uint32_t)v, p);
         for (k = 0; k < 3; k++) {
             if (lo[k] > p[k])
                 lo[k] = p[k];
@@ -862,36 +909,172 @@ static void ref_indices(mikk_ctx *x)
                 hi[k] = p[k];
         }
     }
+    g.ch = 0;
     if (hi[1] - lo[1] > hi[0] - lo[0] && hi[1] - lo[1] > hi[2] - lo[2])
-        ch = 1;
+        g.ch = 1;
     else if (hi[2] - lo[2] > hi[0] - lo[0])
-        ch = 2;
+        g.ch = 2;
+    g.lo = lo[g.ch];
+    g.hi = hi[g.ch];
+    return g;
+}
+
+/* vclass[class] = the reference's welded index, as a corner index, for the
+ * classes of the cells marked in `want` (cell_of[class] is a class's cell):
+ * each such cell's corners, in corner order, split as the reference splits
+ * them. A class whose cell holds one corner, or whose range was not welded,
+ * keeps NONE, which stands for its first corner. */
+static void ref_weld_cells(mikk_ctx *x, const uint32_t *cell_of, const unsigned char *want)
+{
+    size_t C = x->m.corner_count, V = x->m.vertex_count, c, i, v, n = 0, room = C / 5 * 4;
+    uint32_t *cells = x->cells;
+    /* The wanted corners, listed where their records will not reach while
+     * they are at most 4/5 of all (a record is 5 words); else found again. */
+    uint32_t *list = (uint32_t *)(void *)x->order + 4 * C;
+    bool listed = false;
     memset(cells, 0, (REF_CELLS + 1) * sizeof(uint32_t));
-    for (c = 0; c < C; c++) {
-        corner_position(x, c, p);
-        cells[ref_cell(lo[ch], hi[ch], p[ch]) + 1]++;
+    if (!(x->seen & TRI_DEGENERATE)) {
+        /* Then the fans hold every corner: when the wanted cells hold few,
+         * their classes' fans list them, sorted here into corner order. */
+        const uint32_t *off = x->fan_off;
+        for (v = 0; v < V; v++)
+            if (off[v + 1] > off[v] && want[cell_of[v]])
+                n += off[v + 1] - off[v];
+        if (n <= C / 64) {
+            n = 0;
+            for (v = 0; v < V; v++)
+                if (off[v + 1] > off[v] && want[cell_of[v]]) {
+                    memcpy(list + n, x->fan + off[v], (off[v + 1] - off[v]) * sizeof(uint32_t));
+                    n += off[v + 1] - off[v];
+                }
+            sort_u32(list, n);
+            for (i = 0; i < n; i++)
+                cells[cell_of[x->tri[list[i] / 3].w[list[i] % 3]] + 1]++;
+            listed = true;
+        }
+    }
+    if (!listed) {
+        n = 0;
+        for (c = 0; c < C; c++) {
+            uint32_t cell = cell_of[x->tri[c / 3].w[c % 3]];
+            if (want[cell]) {
+                cells[cell + 1]++;
+                if (n < room)
+                    list[n] = (uint32_t)c;
+                n++;
+            }
+        }
+        listed = n <= room;
     }
     for (i = 1; i <= REF_CELLS; i++)
         cells[i] += cells[i - 1];
-    for (c = 0; c < C; c++) {
+    for (i = 0, c = 0; listed ? i < n : c < C; i++, c++) {
+        uint32_t corner = listed ? list[i] : (uint32_t)c, w = x->tri[corner / 3].w[corner % 3], cell = cell_of[w];
         ref_vert *r;
-        corner_position(x, c, p);
-        r = x->order + cells[ref_cell(lo[ch], hi[ch], p[ch])]++;
-        memcpy(r->p, p, sizeof p);
-        r->corner = (uint32_t)c;
-        r->vertex = x->tri[c / 3].w[c % 3];
+        if (!want[cell])
+            continue;
+        r = x->order + cells[cell]++;
+        corner_position(x, corner, r->p);
+        r->corner = corner;
+        r->vertex = w;
     }
     /* cells[i] is now where cell i ends. */
     for (i = 0; i < REF_CELLS; i++) {
         size_t begin = i ? cells[i - 1] : 0;
-        if (cells[i] - begin >= 2)
+        if (want[i] && cells[i] - begin >= 2)
             ref_weld_cell(x, x->order + begin, cells[i] - begin);
     }
-    for (c = 0; c < C; c++) {
-        uint32_t *key = corner_class(x, (uint32_t)c);
-        if (*key == NONE)
-            *key = (uint32_t)c;
+}
+
+/* The reference's welded index of a class: a corner of it, so between its
+ * first and last corner. */
+static inline uint32_t ref_key(const mikk_ctx *x, const uint32_t *first, uint32_t v)
+{
+    return x->vclass[v] != NONE ? x->vclass[v] : first[v];
+}
+
+/* Finds the reference's largest edge key (the larger of its ends' welded
+ * indices is not part of it: the smaller end's) and whether the face-order
+ * rule paired an edge of that key, welding as the reference does only the
+ * cells that can decide it. A class's index lies between its first and last
+ * corner, so an edge's key lies between the smaller of its ends' first
+ * corners and the smaller of their last ones: edges whose upper bound is
+ * below the largest lower bound cannot hold the largest key. In a mesh
+ * whose triangles are in a coherent order, the others are few. The first
+ * and last corners and the lower bound are build_fans'; adds each class's
+ * cell (cell_of) to them in the region `table`, and leaves `want` the cells
+ * welded. */
+static bool ref_final_run_paired(mikk_ctx *x, unsigned char *want)
+{
+    const mikk_tri *tri = x->tri;
+    size_t V = x->m.vertex_count, T = x->m.triangle_count, v, t, n = 0, j;
+    uint32_t *first = x->table, *last = first + V, *cell_of = last + V, *candidates = x->members,
+             bound = x->run_bound, largest = 0;
+    bool any = false, paired = false;
+    ref_grid g;
+    int i;
+    if (!x->run_edges)
+        return false;
+    memset(x->vclass, 0xFF, V * sizeof(uint32_t));
+    g = ref_grid_of(x, first);
+    for (v = 0; v < V; v++)
+        if (first[v] != NONE) {
+            float p[3];
+            position(x, (uint32_t)v, p);
+            cell_of[v] = (uint32_t)ref_cell(g.lo, g.hi, p[g.ch]);
+        }
+    /* The edges that can hold the largest key, listed while members (T
+     * words) has room for them; else found again. */
+    memset(want, 0, REF_CELLS);
+    for (t = 0; t < T; t++)
+        if (!(tri[t].flags & TRI_DEGENERATE))
+            for (i = 0; i < 3; i++) {
+                uint32_t wa = tri[t].w[i], wb = tri[t].w[i == 2 ? 0 : i + 1];
+                if (last[wa] >= bound && last[wb] >= bound) {
+                    want[cell_of[wa]] = want[cell_of[wb]] = 1;
+                    if (n < T)
+                        candidates[n] = (uint32_t)(3 * t + (size_t)i);
+                    n++;
+                }
+            }
+    ref_weld_cells(x, cell_of, want);
+    /* Every edge that can hold the largest key now has its ends' indices. */
+    any = false;
+    for (j = 0; j < (n <= T ? n : 3 * T); j++) {
+        uint32_t e = n <= T ? candidates[j] : (uint32_t)j, te = e / 3, ie = e % 3, wa, wb, a, b, low;
+        if (tri[te].flags & TRI_DEGENERATE)
+            continue;
+        wa = tri[te].w[ie];
+        wb = tri[te].w[ie == 2 ? 0 : ie + 1];
+        if (last[wa] < bound || last[wb] < bound)
+            continue;
+        a = ref_key(x, first, wa);
+        b = ref_key(x, first, wb);
+        low = a < b ? a : b;
+        if (!any || low > largest) {
+            largest = low;
+            paired = false;
+        }
+        any = true;
+        if (low == largest)
+            paired |= tri[te].nb[ie] != NONE;
     }
+    return paired;
+}
+
+/* vclass[class] = the reference's welded index of every class, after
+ * ref_final_run_paired welded the cells in `want`: the other cells, then
+ * each class left NONE gets its first corner. */
+static void ref_indices(mikk_ctx *x, unsigned char *want)
+{
+    size_t V = x->m.vertex_count, v, i;
+    const uint32_t *first = x->table, *cell_of = first + 2 * V;
+    for (i = 0; i < REF_CELLS; i++)
+        want[i] = !want[i];
+    ref_weld_cells(x, cell_of, want);
+    for (v = 0; v < V; v++)
+        if (x->vclass[v] == NONE)
+            x->vclass[v] = first[v];
 }
 
 static inline uint32_t ref_next_seed(uint32_t seed)
@@ -981,8 +1164,11 @@ static void pair_final_run(mikk_ctx *x)
     size_t T = x->m.triangle_count, t, n = 0, m = 0, begin;
     uint32_t largest = 0;
     bool paired = false;
+    unsigned char want[REF_CELLS];
     int i;
-    ref_indices(x);
+    if (!ref_final_run_paired(x, want))
+        return;
+    ref_indices(x, want);
     for (t = 0; t < T; t++)
         if (!(tri[t].flags & TRI_DEGENERATE))
             for (i = 0; i < 3; i++) {
@@ -1064,6 +1250,13 @@ static inline bool within_89_degrees(const float u[3], const float v[3])
 {
     float d = tbni_dot3f(u, v);
     return d > 0.0f && d * d > 1e-4f * (tbni_dot3f(u, u) * tbni_dot3f(v, v));
+}
+
+/* The same, given u . u. */
+static inline bool within_89_degrees_of(const float u[3], float uu, const float v[3])
+{
+    float d = tbni_dot3f(u, v);
+    return d > 0.0f && d * d > 1e-4f * (uu * tbni_dot3f(v, v));
 }
 
 /* Normalises a sum of weighted derivatives; (1, 0, 0) if it is not finite,
@@ -1407,7 +1600,7 @@ static void groups_by_fan(mikk_ctx *x)
     for (v = 0; v < x->m.vertex_count; v++) {
         unsigned char parent[FAN_LOCAL], root[FAN_LOCAL], unsplit[FAN_LOCAL], orient[FAN_LOCAL];
         uint32_t left[FAN_LOCAL];
-        float acc[FAN_LOCAL][3];
+        float acc[FAN_LOCAL][3], ref_tt[FAN_LOCAL];
         const float *ref[FAN_LOCAL];
         const uint32_t *f = fan + off[v];
         unsigned k = off[v + 1] - off[v], i, q;
@@ -1443,14 +1636,17 @@ static void groups_by_fan(mikk_ctx *x)
             else
                 parent[a] = (unsigned char)b;
         }
+        /* A parent is never after its child (the unions and the halving
+         * keep that), so in ascending order the parent's root is known. */
         for (i = 0; i < k; i++) {
-            unsigned r = root[i] = (unsigned char)uf_find(parent, i);
+            unsigned r = root[i] = parent[i] == i ? (unsigned char)i : root[parent[i]];
             const float *d = x->cf + 8 * (size_t)f[i];
             if (r == i) {
                 acc[r][0] = acc[r][1] = acc[r][2] = 0.0f;
                 ref[r] = d;
+                ref_tt[r] = tbni_dot3f(d + 3, d + 3);
                 unsplit[r] = 1;
-            } else if (!(tbni_dot3f(ref[r], d) > 0.01f && within_89_degrees(ref[r] + 3, d + 3))) {
+            } else if (!(tbni_dot3f(ref[r], d) > 0.01f && within_89_degrees_of(ref[r] + 3, ref_tt[r], d + 3))) {
                 unsplit[r] = 0;
             }
             acc[r][0] = acc[r][0] + d[6] * d[0];
@@ -1480,7 +1676,17 @@ static void groups_by_fan(mikk_ctx *x)
 
 /* ---- Stage 6: degenerate triangles ---- */
 
-static void inherit_degenerate(mikk_ctx *x)
+static const float mikk_unreached[4] = { 1.0f, 0.0f, 0.0f, -1.0f };
+
+/* Corners no group reaches keep the reference's initial space. */
+static void put_unreached(float *o)
+{
+    tbni_putf(o, mikk_unreached, 4);
+}
+
+/* Gives degenerate triangles' corners their tangents; `fill` gives the
+ * others (1, 0, 0, -1) too, when nothing wrote them before. */
+static void inherit_degenerate(mikk_ctx *x, bool fill)
 {
     size_t t;
     /* The weld's classes are in the triangle records now: reuse their array
@@ -1504,6 +1710,8 @@ static void inherit_degenerate(mikk_ctx *x)
             uint32_t src = first[x->tri[t].w[k]];
             if (src != NONE)
                 memcpy(x->out + 4 * c, x->out + 4 * (size_t)src, 4 * sizeof(float));
+            else if (fill)
+                put_unreached(x->out + 4 * c);
         }
     }
 }
@@ -1517,6 +1725,7 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     unsigned char *base;
     size_t c;
     unsigned seen;
+    bool by_walk;
 
     status = tbni_mesh_check(mesh, TBNI_NEED_POSITIONS | TBNI_NEED_NORMALS | TBNI_NEED_TEXCOORDS, &x.m);
     if (status != TBN_OK)
@@ -1546,25 +1755,27 @@ tbn_status tbni_mikk_tangents_path(const tbn_mesh *mesh, float *corner_tangents,
     x.table_mask = L.table_slots - 1;
     x.out = corner_tangents;
 
-    /* Corners no group reaches keep the reference's initial space. */
-    for (c = 0; c < x.m.corner_count; c++) {
-        static const float unreached[4] = { 1.0f, 0.0f, 0.0f, -1.0f };
-        tbni_putf(corner_tangents + 4 * c, unreached, 4);
-    }
     weld(&x);
-    seen = triangle_pass(&x, level);
-    build_fans(&x);
+    triangle_pass(&x, level);
+    seen = build_fans(&x);
+    /* The walk may leave corners of "group with any" triangles unreached;
+     * the fans reach every corner of a good triangle, so there only the
+     * degenerate triangles' corners are filled, after the groups. */
+    by_walk = walk || (seen & TRI_ANY);
+    if (by_walk)
+        for (c = 0; c < x.m.corner_count; c++)
+            put_unreached(corner_tangents + 4 * c);
     if (walk)
         pair_edges_in_face_order(&x);
     else
         pair_edges(&x);
     pair_final_run(&x);
-    if ((seen & TRI_ANY) || walk)
+    if (by_walk)
         groups_by_walk(&x);
     else
         groups_by_fan(&x);
     if (seen & TRI_DEGENERATE)
-        inherit_degenerate(&x);
+        inherit_degenerate(&x, !by_walk);
     return TBN_OK;
 }
 
