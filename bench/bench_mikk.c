@@ -1,8 +1,6 @@
 /* tbn_mikk_tangents on a curved, indexed grid, triangles in scan order and
  * shuffled. The reference mikktspace.c is a peer when configure was given
- * --with-mikktspace=DIR; meshoptimizer is not packaged here at a version that
- * has generateTangents, so doc/benchmarks.md gives its figures, measured on
- * the same meshes outside the tree. */
+ * --with-mikktspace=DIR. */
 #include "bench.h"
 
 #include <math.h>
