@@ -114,8 +114,10 @@ typedef size_t (*blend_kernel)(tbn_blend, const unsigned char *, const unsigned 
 static blend_kernel kernel_at(tbni_level level)
 {
     switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX512)
+    case TBNI_LEVEL_AVX512: return tbni_blend_rgba8_kernel_avx512;
+#endif
 #if defined(TBNI_AVX2)
-    case TBNI_LEVEL_AVX512:
     case TBNI_LEVEL_AVX2: return tbni_blend_rgba8_kernel_avx2;
 #endif
 #if defined(TBNI_SSE2)

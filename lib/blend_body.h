@@ -5,18 +5,11 @@
  * c (2 / 255) - 1, the mode's vector o (RNM's scaled by t.z, 0 where t.z is
  * 0), l2 = (o.x o.x + o.y o.y) + o.z o.z,
  * n = o (1 / sqrt(l2)) where l2 is positive and finite, else +Z; quantised as
- * tbni_unorm_from_signed does.
+ * tbni_unorm_from_signed does (v_unorm_of_unit).
  */
 
-KFN vi blend_quantise8(vf x)
-{
-    vf v = F_MUL(F_ADD(F_MUL(F_SET1(0.5f), x), F_SET1(0.5f)), F_SET1(255.0f));
-    vi i;
-    v = F_MIN(F_MAX(v, F_ZERO()), F_SET1(255.0f));
-    i = F_CVTT(v);
-    /* The compare's all-ones lanes are -1: subtracting adds one. */
-    return I_SUB(i, CAST_FI(F_CMPGE(F_SUB(v, I_CVT(i)), F_SET1(0.5f))));
-}
+/* Bytes ahead of the base and detail rows that the kernel asks for. */
+#define BLEND_PREFETCH_AHEAD 2048
 
 KFN vf blend_channel(vi texels, int shift)
 {
@@ -28,46 +21,60 @@ KFN_LOOP size_t blend_rows(tbn_blend mode, const unsigned char *base, const unsi
                            unsigned char *out)
 {
     const vf one = F_SET1(1.0f);
+    /* +Z's codes (128, 128, 255) with alpha. */
+    const vi plus_z = I_SET1((int)0xffff8080u);
     size_t j;
     for (j = 0; j + W <= count; j += W) {
-        vi bt = I_LOADU(base + 4 * j), dt = I_LOADU(detail + 4 * j);
+        vi bt, dt;
+        /* The hardware's prefetching alone leaves a 4096^2 blend well
+         * below memory speed (see MIP_PREFETCH_AHEAD); the addresses are
+         * integers because they may lie past the rows. */
+        V_PREFETCH((uintptr_t)(base + 4 * j) + BLEND_PREFETCH_AHEAD);
+        V_PREFETCH((uintptr_t)(detail + 4 * j) + BLEND_PREFETCH_AHEAD);
+        bt = I_LOADU(base + 4 * j);
+        dt = I_LOADU(detail + 4 * j);
         vf bx = blend_channel(bt, 0), by = blend_channel(bt, 8), bz = blend_channel(bt, 16);
         vf dx = blend_channel(dt, 0), dy = blend_channel(dt, 8), dz = blend_channel(dt, 16);
         vf ox, oy, oz, l2, inv, ok;
-        vi cx, cy, cz;
+        vi texels;
         switch (mode) {
         case TBN_BLEND_RNM: {
             vf tz = F_ADD(bz, one), ux = F_XOR(dx, F_SET1(-0.0f)), uy = F_XOR(dy, F_SET1(-0.0f));
             vf s = F_ADD(F_ADD(F_MUL(bx, ux), F_MUL(by, uy)), F_MUL(tz, dz));
-            vf up = F_CMPLT(F_ZERO(), tz);
-            ox = F_AND(up, F_SUB(F_MUL(bx, s), F_MUL(ux, tz)));
-            oy = F_AND(up, F_SUB(F_MUL(by, s), F_MUL(uy, tz)));
-            oz = F_AND(up, F_SUB(F_MUL(tz, s), F_MUL(dz, tz)));
+            ox = F_SUB(F_MUL(bx, s), F_MUL(ux, tz));
+            oy = F_SUB(F_MUL(by, s), F_MUL(uy, tz));
+            oz = F_SUB(F_MUL(tz, s), F_MUL(dz, tz));
+            /* The reference's o = 0 where t.z is not positive ends in +Z. */
+            ok = F_CMPLT(F_ZERO(), tz);
             break;
         }
         case TBN_BLEND_UDN:
             ox = F_ADD(bx, dx);
             oy = F_ADD(by, dy);
             oz = bz;
+            ok = CAST_IF(I_SET1(-1));
             break;
         case TBN_BLEND_WHITEOUT:
             ox = F_ADD(bx, dx);
             oy = F_ADD(by, dy);
             oz = F_MUL(bz, dz);
+            ok = CAST_IF(I_SET1(-1));
             break;
         default:
             ox = F_ADD(bx, dx);
             oy = F_ADD(by, dy);
             oz = F_ADD(bz, dz);
+            ok = CAST_IF(I_SET1(-1));
             break;
         }
         l2 = F_ADD(F_ADD(F_MUL(ox, ox), F_MUL(oy, oy)), F_MUL(oz, oz));
         inv = F_DIV(one, F_SQRT(l2));
-        ok = F_AND(F_CMPLT(F_ZERO(), l2), F_CMPLE(l2, F_SET1(FLT_MAX)));
-        cx = blend_quantise8(F_AND(ok, F_MUL(ox, inv)));
-        cy = blend_quantise8(F_AND(ok, F_MUL(oy, inv)));
-        cz = blend_quantise8(F_OR(F_AND(ok, F_MUL(oz, inv)), F_ANDNOT(ok, one)));
-        I_STOREU(out + 4 * j, I_OR(I_OR(cx, I_SLLI(cy, 8)), I_OR(I_SLLI(cz, 16), I_SET1((int)0xff000000u))));
+        /* Decoded codes keep l2 below 100: the reference's test l2 <= FLT_MAX
+         * holds. Lanes with l2 = 0 (inv infinite) are replaced by +Z. */
+        ok = F_AND(ok, F_CMPLT(F_ZERO(), l2));
+        texels = I_OR(I_OR(v_unorm_of_unit(F_MUL(ox, inv), 255.0f), I_SLLI(v_unorm_of_unit(F_MUL(oy, inv), 255.0f), 8)),
+                      I_OR(I_SLLI(v_unorm_of_unit(F_MUL(oz, inv), 255.0f), 16), I_SET1((int)0xff000000u)));
+        I_STOREU(out + 4 * j, I_SELECT(CAST_FI(ok), texels, plus_z));
     }
     return j;
 }

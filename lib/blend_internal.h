@@ -20,6 +20,9 @@ TBNI_BLEND_KERNELS(sse2)
 #if defined(TBNI_AVX2)
 TBNI_BLEND_KERNELS(avx2)
 #endif
+#if defined(TBNI_AVX512)
+TBNI_BLEND_KERNELS(avx512)
+#endif
 #undef TBNI_BLEND_KERNELS
 
 /* tbn_blend_normal_maps with the kernels of the highest level at most

@@ -213,8 +213,10 @@ typedef size_t (*mip_kernel)(const unsigned char *, const unsigned char *, size_
 static mip_kernel kernel_at(tbni_level level)
 {
     switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX512)
+    case TBNI_LEVEL_AVX512: return tbni_mip_rgba8_kernel_avx512;
+#endif
 #if defined(TBNI_AVX2)
-    case TBNI_LEVEL_AVX512:
     case TBNI_LEVEL_AVX2: return tbni_mip_rgba8_kernel_avx2;
 #endif
 #if defined(TBNI_SSE2)

@@ -26,6 +26,9 @@ TBNI_MIP_KERNELS(sse2)
 #if defined(TBNI_AVX2)
 TBNI_MIP_KERNELS(avx2)
 #endif
+#if defined(TBNI_AVX512)
+TBNI_MIP_KERNELS(avx512)
+#endif
 #undef TBNI_MIP_KERNELS
 
 /* tbn_normal_mip with the kernels of the highest level at most `level`

@@ -2,6 +2,8 @@
  * (lib/mip_body.h over lib/simd_sse2.h). */
 #include "mip_internal.h"
 
+#include <float.h>
+
 #if defined(TBNI_SSE2)
 #include "simd_sse2.h"
 
@@ -12,6 +14,12 @@ KFN vi mip_pair_add(vi a, vi b)
     vi even = CAST_FI(_mm_shuffle_ps(fa, fb, _MM_SHUFFLE(2, 0, 2, 0)));
     vi odd = CAST_FI(_mm_shuffle_ps(fa, fb, _MM_SHUFFLE(3, 1, 3, 1)));
     return I_ADD(even, odd);
+}
+
+/* The sums above are already in order. */
+KFN vi mip_pair_order(vi v)
+{
+    return v;
 }
 
 #include "mip_body.h"

@@ -61,6 +61,8 @@ typedef __m256d vd;
 #define I_OR _mm256_or_si256
 #define I_XOR _mm256_xor_si256
 #define I_ANDNOT _mm256_andnot_si256
+/* a where mask (a compare's result) is all ones, else b. */
+#define I_SELECT(mask, a, b) _mm256_blendv_epi8((b), (a), (mask))
 #define I_SLLI _mm256_slli_epi32
 #define I_SRAI _mm256_srai_epi32
 #define I_SRLI _mm256_srli_epi32

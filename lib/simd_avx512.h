@@ -62,13 +62,17 @@ typedef __m512i vi;
 #define I_OR _mm512_or_si512
 #define I_XOR _mm512_xor_si512
 #define I_ANDNOT _mm512_andnot_si512
-#define I_SLLI _mm512_slli_epi32
-#define I_SRAI _mm512_srai_epi32
-#define I_SRLI _mm512_srli_epi32
+/* a where mask (a compare's result) is all ones, else b: bitwise mask ? a : b. */
+#define I_SELECT(mask, a, b) _mm512_ternarylogic_epi32((mask), (a), (b), 0xca)
+/* The shift counts are unsigned here, int on the other ISAs. */
+#define I_SLLI(v, n) _mm512_slli_epi32((v), (unsigned)(n))
+#define I_SRAI(v, n) _mm512_srai_epi32((v), (unsigned)(n))
+#define I_SRLI(v, n) _mm512_srli_epi32((v), (unsigned)(n))
 #define I_ABS _mm512_abs_epi32
 #define I_MAX _mm512_max_epi32
 #define I_LOADU(p) _mm512_loadu_si512((const void *)(p))
 #define I_STOREU(p, v) _mm512_storeu_si512((void *)(p), (v))
+#define V_PREFETCH(p) _mm_prefetch((const char *)(p), _MM_HINT_T0)
 #define I_STREAM(p, v) _mm512_stream_si512((void *)(p), (v))
 
 KFN vf v_load_u8(const unsigned char *p)

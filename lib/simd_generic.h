@@ -79,3 +79,17 @@ KFN void v_store3_or_redo(float *out, size_t first, vf x, vf y, vf z, int good, 
         }
     }
 }
+
+/* tbni_unorm_from_signed(x, max) lane by lane, for |x| < 1 + 1 / (2 max)
+ * (a component of a vector normalised in float, or of +Z), in five
+ * operations. t = (x + 1) max is exactly twice the reference's
+ * v = (0.5 x + 0.5) max, since halving commutes with rounding; so v rounded
+ * with halves up, floor(v + 1/2), is (floor(t) + 1) / 2 in integers. Over
+ * that range t lies in (-2, 2 max + 1): truncation then gives floor(t) or,
+ * below 0, -1 or 0, which the halving turns to 0 as the reference's clamp
+ * does, and the top stays at max. */
+KFN vi v_unorm_of_unit(vf x, float max)
+{
+    vi t = F_CVTT(F_MUL(F_ADD(x, F_SET1(1.0f)), F_SET1(max)));
+    return I_SRLI(I_ADD(t, I_SET1(1)), 1);
+}

@@ -67,6 +67,8 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define I_OR _mm_or_si128
 #define I_XOR _mm_xor_si128
 #define I_ANDNOT _mm_andnot_si128
+/* a where mask (a compare's result) is all ones, else b. */
+#define I_SELECT(mask, a, b) _mm_or_si128(_mm_and_si128((mask), (a)), _mm_andnot_si128((mask), (b)))
 #define I_SLLI _mm_slli_epi32
 #define I_SRAI _mm_srai_epi32
 #define I_SRLI _mm_srli_epi32
