@@ -2,10 +2,12 @@
  * 100k triangles (a grid with jittered inner vertices, so edges run at every
  * slope), and an RGBA8 object-space map taken to tangent space through
  * MikkTSpace frames, each beside a memcpy of the bytes it reads and writes.
- * Single thread; the rows forms are what a caller's threads would split. */
+ * On one thread, and on two through the rows forms, each thread taking half
+ * the rows (the layout covers the map evenly). */
 #include "bench.h"
 
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -18,19 +20,69 @@ typedef struct texel_case {
     tbn_texel *texels;
     tbn_image object, tangent;
     uint32_t side;
+    int threads;
 } texel_case;
+
+typedef struct texel_part {
+    texel_case *c;
+    uint32_t row_begin, row_end;
+    void (*rows)(texel_case *, uint32_t, uint32_t);
+} texel_part;
+
+static void map_rows(texel_case *c, uint32_t row_begin, uint32_t row_end)
+{
+    (void)tbn_texel_map(&c->mesh, c->side, c->side, row_begin, row_end, c->texels);
+}
+
+static void to_tangent_rows(texel_case *c, uint32_t row_begin, uint32_t row_end)
+{
+    (void)tbn_object_to_tangent_map(&c->surface, c->texels, &c->object, TBN_GREEN_UP, &c->tangent, row_begin,
+                                    row_end);
+}
+
+static void *run_part(void *arg)
+{
+    texel_part *p = (texel_part *)arg;
+    p->rows(p->c, p->row_begin, p->row_end);
+    return NULL;
+}
+
+/* The whole map by rows(c, begin, end): one call, or one half a thread. */
+static void run_rows(texel_case *c, void (*rows)(texel_case *, uint32_t, uint32_t))
+{
+    pthread_t ids[2];
+    texel_part parts[2];
+    int i;
+    if (c->threads == 1) {
+        rows(c, 0, c->side);
+        return;
+    }
+    for (i = 0; i < 2; i++) {
+        parts[i].c = c;
+        parts[i].rows = rows;
+        parts[i].row_begin = i == 0 ? 0 : c->side / 2;
+        parts[i].row_end = i == 0 ? c->side / 2 : c->side;
+        if (pthread_create(&ids[i], NULL, run_part, &parts[i]) != 0) {
+            run_part(&parts[i]);
+            ids[i] = pthread_self();
+        }
+    }
+    for (i = 0; i < 2; i++)
+        if (!pthread_equal(ids[i], pthread_self()))
+            (void)pthread_join(ids[i], NULL);
+}
 
 static void run_texel_map(void *arg)
 {
     texel_case *c = (texel_case *)arg;
-    (void)tbn_texel_map(&c->mesh, c->side, c->side, 0, c->side, c->texels);
+    run_rows(c, map_rows);
     bench_sink(c->texels, (size_t)c->side * c->side * sizeof(tbn_texel));
 }
 
 static void run_to_tangent(void *arg)
 {
     texel_case *c = (texel_case *)arg;
-    (void)tbn_object_to_tangent_map(&c->surface, c->texels, &c->object, TBN_GREEN_UP, &c->tangent, 0, c->side);
+    run_rows(c, to_tangent_rows);
     bench_sink(c->tangent.pixels, (size_t)c->side * c->side * 4);
 }
 
@@ -122,9 +174,15 @@ void bench_texel(bench_ctx *ctx)
         row.group = "texel/map";
         row.bytes = (double)(count * sizeof(tbn_texel));
         bench_memcpy(ctx, row.group, label, (double)count, "texel", count * sizeof(tbn_texel));
+        c.threads = 1;
         row.candidate = "libtbn";
         bench_run(ctx, &row, run_texel_map, &c);
+        c.threads = 2;
+        row.candidate = "libtbn 2 threads";
+        bench_run(ctx, &row, run_texel_map, &c);
+        c.threads = 1;
     } else {
+        c.threads = 1;
         run_texel_map(&c);
     }
     /* The grid is watertight over [0,1]^2: every centre covered. */
@@ -161,10 +219,18 @@ void bench_texel(bench_ctx *ctx)
         snprintf(label, sizeof label, "%u^2 rgba8 mikk", c.side);
         row.bytes = (double)(count * (4 + 4 + sizeof(tbn_texel)));
         bench_memcpy(ctx, row.group, label, (double)count, "texel", count * (4 + 4 + sizeof(tbn_texel)));
+        c.threads = 1;
         row.candidate = "libtbn";
         bench_run(ctx, &row, run_to_tangent, &c);
         bench_check(ctx, ((unsigned char *)c.tangent.pixels)[4 * (count / 2) + 3] == 255,
                     "texel/object-to-tangent: covered texels written");
+        c.threads = 2;
+        row.candidate = "libtbn 2 threads";
+        memset(c.tangent.pixels, 0, count * 4);
+        bench_run(ctx, &row, run_to_tangent, &c);
+        bench_check(ctx, ((unsigned char *)c.tangent.pixels)[4 * (count / 2) + 3] == 255 &&
+                             ((unsigned char *)c.tangent.pixels)[4 * (count - 1) + 3] == 255,
+                    "texel/object-to-tangent: both halves written on two threads");
         bench_free(c.object.pixels);
         bench_free(c.tangent.pixels);
         bench_free(tangents);
