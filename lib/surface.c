@@ -65,6 +65,9 @@ void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
         tbni_load3(s->mesh.normals, s->mesh.normals_stride, v, c->n[k]);
         memcpy(c->t[k], tbni_element(s->tangents, s->tangents_stride, s->per_corner ? corner : v),
                4 * sizeof(float));
+        /* Only that frame reads the corners' bitangents. */
+        if (s->pixel_frame != TBN_PIXEL_VERTEX_BITANGENT)
+            continue;
         widen(c->n[k], n, 3);
         widen(c->t[k], t, 3);
         tbni_cross3d(n, t, b);
@@ -256,14 +259,6 @@ static inline void solve_direction(const float frame[9], const double bn[3], dou
     v[2] = sign * tbni_dot3d(n, c3);
 }
 
-static inline void solve_frame(const float frame[9], const double bn[3], double det, const double n[3],
-                               float out[3])
-{
-    double v[3];
-    solve_direction(frame, bn, det, n, v);
-    narrow_or_z(v, out);
-}
-
 void tbni_surface_tangent_of(const tbni_corners *c, tbn_pixel_frame pixel_frame, float b1, float b2,
                              const double n[3], double out[3])
 {
@@ -276,21 +271,6 @@ void tbni_surface_tangent_of(const tbni_corners *c, tbn_pixel_frame pixel_frame,
         out[1] = 0.0;
         out[2] = 1.0;
     }
-}
-
-static inline void apply_frame(const float frame[9], const double v[3], float out[3])
-{
-    double n[3];
-    int k;
-    for (k = 0; k < 3; k++)
-        n[k] = (double)frame[k] * v[0] + (double)frame[3 + k] * v[1] + (double)frame[6 + k] * v[2];
-    if (tbni_normalize_fast_d(n)) {
-        for (k = 0; k < 3; k++)
-            out[k] = (float)n[k];
-        return;
-    }
-    widen(frame + 6, n, 3);
-    narrow_or_z(n, out);
 }
 
 static bool finite_vec(const double v[3])
@@ -374,6 +354,30 @@ static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, c
  * divisions) overlap instead of waiting on one another. */
 enum { SPACE_BLOCK = 32 };
 
+/* tbni_normalize_fast_d on each v[i] with ok[i], in stages: the lengths, then
+ * the reciprocal roots in a loop of their own, whose chains the processor
+ * overlaps, then the scaling. ok[i] becomes the normalisation's result. */
+static void normalize_block(double v[][3], bool ok[], int n)
+{
+    double l2[SPACE_BLOCK], inv[SPACE_BLOCK];
+    int i;
+    for (i = 0; i < n; i++)
+        l2[i] = tbni_dot3d(v[i], v[i]);
+    for (i = 0; i < n; i++)
+        inv[i] = 1.0 / sqrt(l2[i] > 0.0 ? l2[i] : 1.0);
+    for (i = 0; i < n; i++) {
+        if (!ok[i])
+            continue;
+        if (l2[i] > 1e-280 && l2[i] < 1e280) {
+            v[i][0] *= inv[i];
+            v[i][1] *= inv[i];
+            v[i][2] *= inv[i];
+        } else {
+            ok[i] = tbni_normalize_d(v[i]);
+        }
+    }
+}
+
 static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint32_t row_end)
 {
     tbni_corners corners;
@@ -386,7 +390,8 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
         size_t c = 0;
         while (c < job->width) {
             float frame[SPACE_BLOCK][9], out[SPACE_BLOCK][3];
-            double v[SPACE_BLOCK][3], bn[SPACE_BLOCK][3], det[SPACE_BLOCK];
+            double v[SPACE_BLOCK][3], d[SPACE_BLOCK][3], bn[SPACE_BLOCK][3], det[SPACE_BLOCK];
+            bool ok[SPACE_BLOCK];
             size_t col[SPACE_BLOCK];
             int n = 0, i;
             for (; c < job->width && n < SPACE_BLOCK; c++)
@@ -403,9 +408,21 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
             for (i = 0; i < n; i++)
                 tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v[i]);
             if (to_tangent) {
+                /* The solved direction, normalised; +Z for a non-finite texel or a
+                 * zero direction. */
                 for (i = 0; i < n; i++) {
-                    if (finite_vec(v[i])) {
-                        solve_frame(frame[i], bn[i], det[i], v[i], out[i]);
+                    ok[i] = finite_vec(v[i]);
+                    if (ok[i])
+                        solve_direction(frame[i], bn[i], det[i], v[i], d[i]);
+                    else
+                        d[i][0] = d[i][1] = d[i][2] = 0.0;
+                }
+                normalize_block(d, ok, n);
+                for (i = 0; i < n; i++) {
+                    if (ok[i]) {
+                        out[i][0] = (float)d[i][0];
+                        out[i][1] = (float)d[i][1];
+                        out[i][2] = (float)d[i][2];
                     } else {
                         out[i][0] = 0.0f;
                         out[i][1] = 0.0f;
@@ -414,14 +431,31 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                     out[i][1] *= (float)job->green;
                 }
             } else {
+                /* x T + y B + z N normalised; where that vector is zero,
+                 * the frame's N; +Z for a non-finite texel. */
                 for (i = 0; i < n; i++) {
+                    int k;
                     v[i][1] *= job->green;
                     if (!finite_vec(v[i]) || (v[i][0] == 0.0 && v[i][1] == 0.0 && v[i][2] == 0.0)) {
                         v[i][0] = 0.0;
                         v[i][1] = 0.0;
                         v[i][2] = 1.0;
                     }
-                    apply_frame(frame[i], v[i], out[i]);
+                    for (k = 0; k < 3; k++)
+                        d[i][k] = (double)frame[i][k] * v[i][0] + (double)frame[i][3 + k] * v[i][1] +
+                                  (double)frame[i][6 + k] * v[i][2];
+                    ok[i] = true;
+                }
+                normalize_block(d, ok, n);
+                for (i = 0; i < n; i++) {
+                    if (ok[i]) {
+                        out[i][0] = (float)d[i][0];
+                        out[i][1] = (float)d[i][1];
+                        out[i][2] = (float)d[i][2];
+                    } else {
+                        widen(frame[i] + 6, d[i], 3);
+                        narrow_or_z(d[i], out[i]);
+                    }
                 }
             }
             for (i = 0; i < n; i++)

@@ -27,7 +27,7 @@ tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool s
  * of the triangle are cheap: positions (when the surface has them), normals,
  * tangents, and the per-corner bitangents w (N x T) of
  * TBN_PIXEL_VERTEX_BITANGENT (rounded to float, as a vertex shader outputs
- * them). */
+ * them; filled only for a surface with that frame). */
 typedef struct tbni_corners {
     float p[3][3], n[3][3], t[3][4], b[3][3];
     bool has_positions;
