@@ -58,6 +58,55 @@ static int64_t edge_bias(int64_t dx, int64_t dy)
     return (dy < 0 || (dy == 0 && dx > 0)) ? 0 : 1;
 }
 
+/* One edge's bound on a row's columns, stepped from row to row without
+ * dividing: q is the bound's offset from column c0 and rem the remainder of
+ * the exact quotient it came from, kept in [0, den); each row adds dq and dr
+ * and carries rem's overflow into q by inc. */
+typedef struct edge_step {
+    int64_t q, rem, dq, dr, den, inc;
+} edge_step;
+
+/* Without a branch: the carry depends on the edge's slope and the row, so a
+ * branch on it is mispredicted about as often as not. */
+static void edge_next(edge_step *s)
+{
+    int64_t rem = s->rem + s->dr, carry = -(int64_t)(rem >= s->den);
+    s->rem = rem - (carry & s->den);
+    s->q += s->dq + (carry & s->inc);
+}
+
+/* The first column of the row at or right of which an edge function that
+ * grows by step > 0 a column is >= 0, as an offset from the column where it
+ * is e: ceil(-e / step), and its change as e changes by de a row. */
+static edge_step edge_lower(int64_t e, int64_t de, int64_t step)
+{
+    edge_step s;
+    /* c = ceil(a / den) and t = c den - a in [0, den) for a = -e; adding A
+     * = -de to a adds ceil(A / den) to c and c' den - A to t, which
+     * overflows by at most one den. */
+    s.den = step;
+    s.q = -floor_div(e, step);
+    s.rem = s.q * step + e;
+    s.dq = -floor_div(de, step);
+    s.dr = s.dq * step + de;
+    s.inc = -1;
+    return s;
+}
+
+/* The last column at or left of which an edge function that falls by den > 0
+ * a column is >= 0, as an offset: floor(e / den). */
+static edge_step edge_upper(int64_t e, int64_t de, int64_t den)
+{
+    edge_step s;
+    s.den = den;
+    s.q = floor_div(e, den);
+    s.rem = e - s.q * den;
+    s.dq = floor_div(de, den);
+    s.dr = de - s.dq * den;
+    s.inc = 1;
+    return s;
+}
+
 /* Writes tri into every still empty texel of the band whose centre the
  * snapped triangle (x[k], y[k]) covers. */
 static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3], uint32_t tri,
@@ -66,6 +115,8 @@ static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3],
     int64_t x[3], y[3], area, dx[3], dy[3], bias[3];
     int64_t xmin, xmax, ymin, ymax, c0, c1, r0, r1, row, k;
     const int64_t sub = TBNI_TEXEL_SUB, half = TBNI_TEXEL_SUB / 2;
+    edge_step lower[2], upper[2];
+    int nl = 0, nu = 0;
     x[0] = xs[0]; y[0] = ys[0];
     area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0]);
     if (area == 0)
@@ -101,31 +152,53 @@ static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3],
         dy[k] = y[j] - y[k];
         bias[k] = edge_bias(dx[k], dy[k]);
     }
+    /* Each edge function is linear along the row, e + j step at column
+     * c0 + j: the columns where it is >= 0 are a half-line, found by exact
+     * integer division. Their intersection is the row's span. A horizontal
+     * edge's function is constant along a row and linear down the rows, so
+     * it bounds the rows instead, the same way. */
+    for (k = 0; k < 3; k++) {
+        int64_t py = r0 * sub + half, de = dx[k] * sub;
+        int64_t e = dx[k] * (py - y[k]) - bias[k];
+        if (dy[k] != 0)
+            continue;
+        if (de > 0) {
+            if (e < 0)
+                r0 += -e / de + (-e % de != 0);
+        } else {
+            if (e < 0)
+                return;
+            r1 = r0 + e / -de < r1 ? r0 + e / -de : r1;
+        }
+    }
+    if (r0 > r1)
+        return;
+    for (k = 0; k < 3; k++) {
+        int64_t py = r0 * sub + half, px = c0 * sub + half;
+        int64_t e = dx[k] * (py - y[k]) - dy[k] * (px - x[k]) - bias[k];
+        if (dy[k] < 0)
+            lower[nl++] = edge_lower(e, dx[k] * sub, -dy[k] * sub);
+        else if (dy[k] > 0)
+            upper[nu++] = edge_upper(e, dx[k] * sub, dy[k] * sub);
+    }
+    /* The edges' dy sum to 0 and not all are 0, so each side has one or
+     * two; a repeated edge bounds the row the same way twice. */
+    if (nl == 1)
+        lower[1] = lower[0];
+    if (nu == 1)
+        upper[1] = upper[0];
     for (row = r0; row <= r1; row++) {
-        int64_t py = row * sub + half, px = c0 * sub + half, lo = c0, hi = c1, col;
+        int64_t lo = c0, hi = c1, col;
         tbn_texel *out = r->texels + (size_t)row * r->width;
         double b1_row = m->b1_0 + m->b1_r * (double)row, b2_row = m->b2_0 + m->b2_r * (double)row;
-        /* Each edge function is linear along the row, e + j step at column
-         * c0 + j: the columns where it is >= 0 are a half-line, found by
-         * exact integer division. Their intersection is the row's span. */
-        for (k = 0; k < 3; k++) {
-            int64_t e = dx[k] * (py - y[k]) - dy[k] * (px - x[k]) - bias[k], step = -dy[k] * sub;
-            if (step > 0) {
-                if (e < 0) {
-                    int64_t j = -e / step + (-e % step != 0); /* ceil, without overflow */
-                    lo = c0 + j > lo ? c0 + j : lo;
-                }
-            } else if (step < 0) {
-                if (e < 0) {
-                    hi = lo - 1;
-                    break;
-                }
-                hi = c0 + e / -step < hi ? c0 + e / -step : hi;
-            } else if (e < 0) {
-                hi = lo - 1;
-                break;
-            }
-        }
+        lo = c0 + lower[0].q > lo ? c0 + lower[0].q : lo;
+        lo = c0 + lower[1].q > lo ? c0 + lower[1].q : lo;
+        hi = c0 + upper[0].q < hi ? c0 + upper[0].q : hi;
+        hi = c0 + upper[1].q < hi ? c0 + upper[1].q : hi;
+        edge_next(&lower[0]);
+        edge_next(&lower[1]);
+        edge_next(&upper[0]);
+        edge_next(&upper[1]);
         for (col = lo; col <= hi; col++) {
             tbn_texel *t = &out[col];
             if (t->triangle == TBN_NO_TRIANGLE) {
