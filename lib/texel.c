@@ -29,16 +29,25 @@ typedef struct raster {
      * in row order finds its rows still in the cache. */
     uint32_t ready;
     double inv_w, inv_h; /* 1 / width, 1 / height */
+    void (*rows)(tbni_texel_tri *t);
 } raster;
 
 static void clear_rows(tbn_texel *texels, size_t width, uint32_t begin, uint32_t end)
 {
-    size_t i;
-    for (i = (size_t)begin * width; i < (size_t)end * width; i++) {
-        texels[i].triangle = TBN_NO_TRIANGLE;
-        texels[i].b1 = 0.0f;
-        texels[i].b2 = 0.0f;
+    /* Whole blocks of a constant copy, which compilers store as full
+     * vectors; a texel at a time the 12-byte stores cost more than the
+     * rasterising that follows. */
+    tbn_texel blank[16], *p = texels + (size_t)begin * width;
+    size_t n = (size_t)(end - begin) * width, i;
+    for (i = 0; i < 16; i++) {
+        blank[i].triangle = TBN_NO_TRIANGLE;
+        blank[i].b1 = 0.0f;
+        blank[i].b2 = 0.0f;
     }
+    for (; n >= 16; n -= 16, p += 16)
+        memcpy(p, blank, sizeof blank);
+    for (i = 0; i < n; i++)
+        p[i] = blank[0];
 }
 
 /* floor(a / b) for b > 0. */
@@ -58,29 +67,12 @@ static int64_t edge_bias(int64_t dx, int64_t dy)
     return (dy < 0 || (dy == 0 && dx > 0)) ? 0 : 1;
 }
 
-/* One edge's bound on a row's columns, stepped from row to row without
- * dividing: q is the bound's offset from column c0 and rem the remainder of
- * the exact quotient it came from, kept in [0, den); each row adds dq and dr
- * and carries rem's overflow into q by inc. */
-typedef struct edge_step {
-    int64_t q, rem, dq, dr, den, inc;
-} edge_step;
-
-/* Without a branch: the carry depends on the edge's slope and the row, so a
- * branch on it is mispredicted about as often as not. */
-static void edge_next(edge_step *s)
-{
-    int64_t rem = s->rem + s->dr, carry = -(int64_t)(rem >= s->den);
-    s->rem = rem - (carry & s->den);
-    s->q += s->dq + (carry & s->inc);
-}
-
 /* The first column of the row at or right of which an edge function that
  * grows by step > 0 a column is >= 0, as an offset from the column where it
  * is e: ceil(-e / step), and its change as e changes by de a row. */
-static edge_step edge_lower(int64_t e, int64_t de, int64_t step)
+static tbni_edge_step edge_lower(int64_t e, int64_t de, int64_t step)
 {
-    edge_step s;
+    tbni_edge_step s;
     /* c = ceil(a / den) and t = c den - a in [0, den) for a = -e; adding A
      * = -de to a adds ceil(A / den) to c and c' den - A to t, which
      * overflows by at most one den. */
@@ -95,9 +87,9 @@ static edge_step edge_lower(int64_t e, int64_t de, int64_t step)
 
 /* The last column at or left of which an edge function that falls by den > 0
  * a column is >= 0, as an offset: floor(e / den). */
-static edge_step edge_upper(int64_t e, int64_t de, int64_t den)
+static tbni_edge_step edge_upper(int64_t e, int64_t de, int64_t den)
 {
-    edge_step s;
+    tbni_edge_step s;
     s.den = den;
     s.q = floor_div(e, den);
     s.rem = e - s.q * den;
@@ -107,15 +99,30 @@ static edge_step edge_upper(int64_t e, int64_t de, int64_t den)
     return s;
 }
 
+/* The reference of the kernels' rows. */
+static void texel_rows_scalar(tbni_texel_tri *t)
+{
+    const tbni_bary_map *m = t->m;
+    int64_t row;
+    for (row = t->r0; row <= t->r1; row++) {
+        tbn_texel *out = t->texels + (size_t)row * t->width;
+        double b1_row = m->b1_0 + m->b1_r * (double)row, b2_row = m->b2_0 + m->b2_r * (double)row;
+        int64_t lo, hi, col;
+        tbni_texel_span(t, &lo, &hi);
+        for (col = lo; col <= hi; col++)
+            tbni_texel_put(out, col, b1_row, b2_row, m, t->tri);
+    }
+}
+
 /* Writes tri into every still empty texel of the band whose centre the
  * snapped triangle (x[k], y[k]) covers. */
 static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3], uint32_t tri,
                             const tbni_bary_map *m)
 {
     int64_t x[3], y[3], area, dx[3], dy[3], bias[3];
-    int64_t xmin, xmax, ymin, ymax, c0, c1, r0, r1, row, k;
+    int64_t xmin, xmax, ymin, ymax, c0, c1, r0, r1, k;
     const int64_t sub = TBNI_TEXEL_SUB, half = TBNI_TEXEL_SUB / 2;
-    edge_step lower[2], upper[2];
+    tbni_texel_tri t;
     int nl = 0, nu = 0;
     x[0] = xs[0]; y[0] = ys[0];
     area = (xs[1] - xs[0]) * (ys[2] - ys[0]) - (xs[2] - xs[0]) * (ys[1] - ys[0]);
@@ -177,49 +184,25 @@ static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3],
         int64_t py = r0 * sub + half, px = c0 * sub + half;
         int64_t e = dx[k] * (py - y[k]) - dy[k] * (px - x[k]) - bias[k];
         if (dy[k] < 0)
-            lower[nl++] = edge_lower(e, dx[k] * sub, -dy[k] * sub);
+            t.lower[nl++] = edge_lower(e, dx[k] * sub, -dy[k] * sub);
         else if (dy[k] > 0)
-            upper[nu++] = edge_upper(e, dx[k] * sub, dy[k] * sub);
+            t.upper[nu++] = edge_upper(e, dx[k] * sub, dy[k] * sub);
     }
     /* The edges' dy sum to 0 and not all are 0, so each side has one or
-     * two; a repeated edge bounds the row the same way twice. */
+     * two. */
     if (nl == 1)
-        lower[1] = lower[0];
+        t.lower[1] = t.lower[0];
     if (nu == 1)
-        upper[1] = upper[0];
-    for (row = r0; row <= r1; row++) {
-        int64_t lo = c0, hi = c1, col;
-        tbn_texel *out = r->texels + (size_t)row * r->width;
-        double b1_row = m->b1_0 + m->b1_r * (double)row, b2_row = m->b2_0 + m->b2_r * (double)row;
-        lo = c0 + lower[0].q > lo ? c0 + lower[0].q : lo;
-        lo = c0 + lower[1].q > lo ? c0 + lower[1].q : lo;
-        hi = c0 + upper[0].q < hi ? c0 + upper[0].q : hi;
-        hi = c0 + upper[1].q < hi ? c0 + upper[1].q : hi;
-        edge_next(&lower[0]);
-        edge_next(&lower[1]);
-        edge_next(&upper[0]);
-        edge_next(&upper[1]);
-        for (col = lo; col <= hi; col++) {
-            tbn_texel *t = &out[col];
-            if (t->triangle == TBN_NO_TRIANGLE) {
-                /* Clamped into the triangle: the centre is inside the
-                 * snapped footprint, which rounding (or clipping a corner
-                 * far outside the map) can leave a hair outside the float
-                 * triangle's. */
-                double b1 = b1_row + m->b1_c * (double)col, b2 = b2_row + m->b2_c * (double)col;
-                b1 = b1 > 0.0 ? b1 : 0.0;
-                b2 = b2 > 0.0 ? b2 : 0.0;
-                if (b1 + b2 > 1.0) {
-                    double sum = b1 + b2;
-                    b1 /= sum;
-                    b2 /= sum;
-                }
-                t->triangle = tri;
-                t->b1 = (float)b1;
-                t->b2 = (float)b2;
-            }
-        }
-    }
+        t.upper[1] = t.upper[0];
+    t.texels = r->texels;
+    t.width = r->width;
+    t.r0 = r0;
+    t.r1 = r1;
+    t.c0 = c0;
+    t.c1 = c1;
+    t.m = m;
+    t.tri = tri;
+    r->rows(&t);
 }
 
 typedef struct point2 { double x, y; } point2;
@@ -290,8 +273,8 @@ static void raster_clipped(raster *r, const double xs[3], const double ys[3], co
     }
 }
 
-tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
-                         uint32_t row_begin, uint32_t row_end, tbn_texel *texels)
+tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t width, uint32_t height,
+                             uint32_t row_begin, uint32_t row_end, tbn_texel *texels)
 {
     tbni_mesh mm;
     tbn_status status;
@@ -319,6 +302,16 @@ tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
     r.row_end = row_end;
     r.inv_w = 1.0 / (double)width;
     r.inv_h = 1.0 / (double)height;
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: r.rows = tbni_texel_rows_avx2; break;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: r.rows = tbni_texel_rows_sse2; break;
+#endif
+    default: r.rows = texel_rows_scalar; break;
+    }
     sx = (double)width * TBNI_TEXEL_SUB;
     sy = (double)height * TBNI_TEXEL_SUB;
     box[0] = -TBNI_TEXEL_GUARD * TBNI_TEXEL_SUB;
@@ -368,6 +361,12 @@ tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
     }
     clear_rows(texels, width, r.ready, row_end);
     return TBN_OK;
+}
+
+tbn_status tbn_texel_map(const tbn_mesh *mesh, uint32_t width, uint32_t height,
+                         uint32_t row_begin, uint32_t row_end, tbn_texel *texels)
+{
+    return tbni_texel_map_at(TBNI_LEVEL_BEST, mesh, width, height, row_begin, row_end, texels);
 }
 
 /* ---- Edge padding ---- */

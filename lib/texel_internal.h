@@ -65,6 +65,97 @@ static inline bool tbni_bary_map_of(const float uv[3][2], double inv_w, double i
            isfinite(m->b2_c) && isfinite(m->b2_r);
 }
 
+/* ---- Rasterisation, shared by tbn_texel_map's reference and kernels ---- */
+
+/* One edge's bound on a row's columns, stepped from row to row without
+ * dividing: q is the bound's offset from column c0 and rem the remainder of
+ * the exact quotient it came from, kept in [0, den); each row adds dq and dr
+ * and carries rem's overflow into q by inc. */
+typedef struct tbni_edge_step {
+    int64_t q, rem, dq, dr, den, inc;
+} tbni_edge_step;
+
+/* Without a branch: the carry depends on the edge's slope and the row, so a
+ * branch on it is mispredicted about as often as not. */
+static inline void tbni_edge_next(tbni_edge_step *s)
+{
+    int64_t rem = s->rem + s->dr, carry = -(int64_t)(rem >= s->den);
+    s->rem = rem - (carry & s->den);
+    s->q += s->dq + (carry & s->inc);
+}
+
+/* A snapped triangle's rows [r0, r1] of the map, within columns [c0, c1]:
+ * its edges' column bounds at the next row to fill, those that bound a row on
+ * the left (lower) and on the right (upper), each side's one or two edges (a
+ * lone edge repeated, which bounds the row the same way twice), and the
+ * barycentric map of its float UVs. */
+typedef struct tbni_texel_tri {
+    tbn_texel *texels;
+    size_t width;
+    int64_t r0, r1, c0, c1;
+    tbni_edge_step lower[2], upper[2];
+    const tbni_bary_map *m;
+    uint32_t tri;
+} tbni_texel_tri;
+
+/* The columns [*lo, *hi] of the next row whose centres the triangle covers
+ * (none when *lo > *hi); the edges move on to the row after. */
+static inline void tbni_texel_span(tbni_texel_tri *t, int64_t *lo, int64_t *hi)
+{
+    int64_t l = t->c0, h = t->c1, c0 = t->c0;
+    l = c0 + t->lower[0].q > l ? c0 + t->lower[0].q : l;
+    l = c0 + t->lower[1].q > l ? c0 + t->lower[1].q : l;
+    h = c0 + t->upper[0].q < h ? c0 + t->upper[0].q : h;
+    h = c0 + t->upper[1].q < h ? c0 + t->upper[1].q : h;
+    tbni_edge_next(&t->lower[0]);
+    tbni_edge_next(&t->lower[1]);
+    tbni_edge_next(&t->upper[0]);
+    tbni_edge_next(&t->upper[1]);
+    *lo = l;
+    *hi = h;
+}
+
+/* The texel at column col of a row whose barycentrics start at b1_row and
+ * b2_row (b1_0 + b1_r row, b2 alike): tri and the barycentrics of its
+ * centre when it is still empty, the lowest index winning an overlap. */
+static inline void tbni_texel_put(tbn_texel *out, int64_t col, double b1_row, double b2_row,
+                                  const tbni_bary_map *m, uint32_t tri)
+{
+    tbn_texel *t = &out[col];
+    if (t->triangle == TBN_NO_TRIANGLE) {
+        /* Clamped into the triangle: the centre is inside the snapped
+         * footprint, which rounding (or clipping a corner far outside the
+         * map) can leave a hair outside the float triangle's. */
+        double b1 = b1_row + m->b1_c * (double)col, b2 = b2_row + m->b2_c * (double)col;
+        b1 = b1 > 0.0 ? b1 : 0.0;
+        b2 = b2 > 0.0 ? b2 : 0.0;
+        if (b1 + b2 > 1.0) {
+            double sum = b1 + b2;
+            b1 /= sum;
+            b2 /= sum;
+        }
+        t->triangle = tri;
+        t->b1 = (float)b1;
+        t->b2 = (float)b2;
+    }
+}
+
+/* Every row of t, from t->r0 to t->r1, each texel as tbni_texel_put writes
+ * it: whole blocks of W / 2 texels, the texels of a block outside the row's
+ * span or already covered left as they are. */
+#define TBNI_TEXEL_KERNELS(isa) void tbni_texel_rows_##isa(tbni_texel_tri *t);
+#if defined(TBNI_SSE2)
+TBNI_TEXEL_KERNELS(sse2)
+#endif
+#if defined(TBNI_AVX2)
+TBNI_TEXEL_KERNELS(avx2)
+#endif
+#undef TBNI_TEXEL_KERNELS
+
+/* tbn_texel_map on the kernels of the highest level at most `level`. */
+tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t width, uint32_t height,
+                             uint32_t row_begin, uint32_t row_end, tbn_texel *texels);
+
 /* sum_k w[k] v_k[j] in double, for j < n: a point of a triangle's corner
  * values at barycentric weights w. */
 static inline void tbni_interpolate(const double w[3], const float *v0, const float *v1, const float *v2, int n,
