@@ -81,7 +81,6 @@ static tbni_edge_step edge_lower(int64_t e, int64_t de, int64_t step)
     s.rem = s.q * step + e;
     s.dq = -floor_div(de, step);
     s.dr = s.dq * step + de;
-    s.inc = -1;
     return s;
 }
 
@@ -95,22 +94,23 @@ static tbni_edge_step edge_upper(int64_t e, int64_t de, int64_t den)
     s.rem = e - s.q * den;
     s.dq = floor_div(de, den);
     s.dr = de - s.dq * den;
-    s.inc = 1;
     return s;
 }
 
 /* The reference of the kernels' rows. */
-static void texel_rows_scalar(tbni_texel_tri *t)
+static void texel_rows_scalar(tbni_texel_tri *tri)
 {
-    const tbni_bary_map *m = t->m;
+    /* A copy the texel stores cannot alias, so that it stays in registers. */
+    tbni_texel_tri t = *tri;
+    const tbni_bary_map *m = &t.m;
     int64_t row;
-    for (row = t->r0; row <= t->r1; row++) {
-        tbn_texel *out = t->texels + (size_t)row * t->width;
+    for (row = t.r0; row <= t.r1; row++) {
+        tbn_texel *out = t.texels + (size_t)row * t.width;
         double b1_row = m->b1_0 + m->b1_r * (double)row, b2_row = m->b2_0 + m->b2_r * (double)row;
         int64_t lo, hi, col;
-        tbni_texel_span(t, &lo, &hi);
+        tbni_texel_span(&t, &lo, &hi);
         for (col = lo; col <= hi; col++)
-            tbni_texel_put(out, col, b1_row, b2_row, m, t->tri);
+            tbni_texel_put(out, col, b1_row, b2_row, m, t.tri);
     }
 }
 
@@ -200,7 +200,7 @@ static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3],
     t.r1 = r1;
     t.c0 = c0;
     t.c1 = c1;
-    t.m = m;
+    t.m = *m;
     t.tri = tri;
     r->rows(&t);
 }

@@ -28,26 +28,30 @@ KFN vd v_d_iota(void)
     return _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
 }
 
-KFN void v_texel_store(tbn_texel *p, uint32_t tri, vd b1, vd b2, unsigned lanes)
+KFN_LOOP void v_texel_store(tbn_texel *p, uint32_t tri, vd b1, vd b2, unsigned lanes)
 {
     __m128i *q = (__m128i *)(void *)p, none = _mm_set1_epi32(-1);
     __m128i o0 = _mm_loadu_si128(q), o1 = _mm_loadu_si128(q + 1), o2 = _mm_loadu_si128(q + 2);
-    /* The triangle fields are dwords 0 and 3, 6 and 9 of the 12. */
-    unsigned e0 = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(o0, none)));
-    unsigned e1 = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(o1, none)));
-    unsigned e2 = (unsigned)_mm_movemask_ps(_mm_castsi128_ps(_mm_cmpeq_epi32(o2, none)));
-    unsigned keep = lanes & ((e0 & 1u) | (e0 >> 2 & 2u) | (e1 & 4u) | (e2 << 2 & 8u));
-    const __m128i *mask = (const __m128i *)(const void *)texel_masks[keep];
+    /* The triangle fields are dwords 0 and 3, 6 and 9 of the 12; each
+     * one's test is spread over its texel's three dwords. */
+    __m128i e0 = _mm_cmpeq_epi32(o0, none), e1 = _mm_cmpeq_epi32(o1, none), e2 = _mm_cmpeq_epi32(o2, none);
+    __m128i k0 = _mm_shuffle_epi32(e0, _MM_SHUFFLE(3, 0, 0, 0));
+    __m128i k1 = _mm_castps_si128(_mm_shuffle_ps(_mm_castsi128_ps(e0), _mm_castsi128_ps(e1), _MM_SHUFFLE(2, 2, 3, 3)));
+    __m128i k2 = _mm_shuffle_epi32(_mm_blend_epi32(e2, e1, 0x4), _MM_SHUFFLE(1, 1, 1, 2));
     __m128 f1 = _mm256_cvtpd_ps(b1), f2 = _mm256_cvtpd_ps(b2), ft = _mm_castsi128_ps(_mm_set1_epi32((int)tri));
     __m128 u = _mm_unpacklo_ps(f1, f2), v = _mm_unpackhi_ps(f1, f2); /* b1 b2 pairs of texels 0, 1 and 2, 3 */
     __m128 n0 = _mm_blend_ps(_mm_permute_ps(u, _MM_SHUFFLE(0, 1, 0, 0)), ft, 0x9);
     __m128 n1 = _mm_blend_ps(_mm_shuffle_ps(u, v, _MM_SHUFFLE(0, 0, 3, 2)), ft, 0x4);
     __m128 n2 = _mm_blend_ps(_mm_permute_ps(v, _MM_SHUFFLE(3, 2, 1, 1)), ft, 0x2);
-    if (!keep)
-        return;
-    _mm_storeu_si128(q, _mm_blendv_epi8(o0, _mm_castps_si128(n0), _mm_loadu_si128(mask)));
-    _mm_storeu_si128(q + 1, _mm_blendv_epi8(o1, _mm_castps_si128(n1), _mm_loadu_si128(mask + 1)));
-    _mm_storeu_si128(q + 2, _mm_blendv_epi8(o2, _mm_castps_si128(n2), _mm_loadu_si128(mask + 2)));
+    if (lanes != 15u) {
+        const __m128i *mask = (const __m128i *)(const void *)texel_masks[lanes];
+        k0 = _mm_and_si128(k0, _mm_loadu_si128(mask));
+        k1 = _mm_and_si128(k1, _mm_loadu_si128(mask + 1));
+        k2 = _mm_and_si128(k2, _mm_loadu_si128(mask + 2));
+    }
+    _mm_storeu_si128(q, _mm_blendv_epi8(o0, _mm_castps_si128(n0), k0));
+    _mm_storeu_si128(q + 1, _mm_blendv_epi8(o1, _mm_castps_si128(n1), k1));
+    _mm_storeu_si128(q + 2, _mm_blendv_epi8(o2, _mm_castps_si128(n2), k2));
 }
 
 #include "texel_body.h"

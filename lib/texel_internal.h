@@ -70,18 +70,19 @@ static inline bool tbni_bary_map_of(const float uv[3][2], double inv_w, double i
 /* One edge's bound on a row's columns, stepped from row to row without
  * dividing: q is the bound's offset from column c0 and rem the remainder of
  * the exact quotient it came from, kept in [0, den); each row adds dq and dr
- * and carries rem's overflow into q by inc. */
+ * and carries rem's overflow into q, by -1 for the ceiling of a left bound
+ * and by 1 for the floor of a right one. */
 typedef struct tbni_edge_step {
-    int64_t q, rem, dq, dr, den, inc;
+    int64_t q, rem, dq, dr, den;
 } tbni_edge_step;
 
 /* Without a branch: the carry depends on the edge's slope and the row, so a
  * branch on it is mispredicted about as often as not. */
-static inline void tbni_edge_next(tbni_edge_step *s)
+static inline void tbni_edge_next(tbni_edge_step *s, int64_t inc)
 {
     int64_t rem = s->rem + s->dr, carry = -(int64_t)(rem >= s->den);
     s->rem = rem - (carry & s->den);
-    s->q += s->dq + (carry & s->inc);
+    s->q += s->dq + (carry & inc);
 }
 
 /* A snapped triangle's rows [r0, r1] of the map, within columns [c0, c1]:
@@ -94,7 +95,7 @@ typedef struct tbni_texel_tri {
     size_t width;
     int64_t r0, r1, c0, c1;
     tbni_edge_step lower[2], upper[2];
-    const tbni_bary_map *m;
+    tbni_bary_map m;
     uint32_t tri;
 } tbni_texel_tri;
 
@@ -107,10 +108,10 @@ static inline void tbni_texel_span(tbni_texel_tri *t, int64_t *lo, int64_t *hi)
     l = c0 + t->lower[1].q > l ? c0 + t->lower[1].q : l;
     h = c0 + t->upper[0].q < h ? c0 + t->upper[0].q : h;
     h = c0 + t->upper[1].q < h ? c0 + t->upper[1].q : h;
-    tbni_edge_next(&t->lower[0]);
-    tbni_edge_next(&t->lower[1]);
-    tbni_edge_next(&t->upper[0]);
-    tbni_edge_next(&t->upper[1]);
+    tbni_edge_next(&t->lower[0], -1);
+    tbni_edge_next(&t->lower[1], -1);
+    tbni_edge_next(&t->upper[0], 1);
+    tbni_edge_next(&t->upper[1], 1);
     *lo = l;
     *hi = h;
 }

@@ -10,7 +10,7 @@ KFN vd v_d_iota(void)
     return _mm_set_pd(1.0, 0.0);
 }
 
-KFN void v_texel_store(tbn_texel *p, uint32_t tri, vd b1, vd b2, unsigned lanes)
+KFN_LOOP void v_texel_store(tbn_texel *p, uint32_t tri, vd b1, vd b2, unsigned lanes)
 {
     float f1[4], f2[4];
     int i;
