@@ -7,6 +7,7 @@
 #include <float.h>
 
 #include "testutil.h"
+#include "texel_internal.h"
 
 /* The references here are double expressions over the library's float
  * outputs: every such promotion is intended. */
@@ -581,6 +582,82 @@ START_TEST(rows_split_any_way)
     }
     free(whole);
     free(parts);
+    mesh_free(&m);
+}
+END_TEST
+
+/* Layouts for the kernels: random triangles overlapping each other (some
+ * reaching far past the map, so that they are clipped), slivers, and a
+ * jittered grid whose spans start and end at every column. */
+static void kernel_mesh(test_mesh *m, int kind, uint64_t *rng)
+{
+    size_t n = kind == 2 ? 0 : 300, t, k;
+    if (kind == 2) {
+        unsigned cells = 9, i, j;
+        grid_mesh(m, cells);
+        for (j = 1; j < cells; j++)
+            for (i = 1; i < cells; i++) {
+                size_t v = (size_t)j * (cells + 1) + i;
+                m->texcoords[2 * v] += (float)((test_rand_unit(rng) - 0.5) * 0.6 / cells);
+                m->texcoords[2 * v + 1] += (float)((test_rand_unit(rng) - 0.5) * 0.6 / cells);
+            }
+        return;
+    }
+    mesh_alloc(m, 3 * n, 3 * n);
+    for (t = 0; t < n; t++) {
+        double cu = test_rand_unit(rng) * 1.4 - 0.2, cv = test_rand_unit(rng) * 1.4 - 0.2;
+        double a = test_rand_unit(rng) * 6.283185307179586, len = test_rand_unit(rng) * 0.9;
+        for (k = 0; k < 3; k++) {
+            double u, v;
+            if (kind == 0) {
+                double reach = t % 17 == 0 ? 3e6 : 1.0;
+                u = cu + (test_rand_unit(rng) - 0.5) * reach;
+                v = cv + (test_rand_unit(rng) - 0.5) * reach;
+            } else {
+                u = cu + (k == 0 ? 0.0 : len * cos(a) + (k == 2 ? 1e-4 * test_rand_unit(rng) : 0.0));
+                v = cv + (k == 0 ? 0.0 : len * sin(a) + (k == 2 ? 1e-4 * test_rand_unit(rng) : 0.0));
+            }
+            m->texcoords[2 * (3 * t + k)] = (float)u;
+            m->texcoords[2 * (3 * t + k) + 1] = (float)v;
+            m->indices[3 * t + k] = (uint32_t)(3 * t + k);
+        }
+    }
+}
+
+/* Every kernel level this build and CPU have gives the reference's bits,
+ * over maps narrower than a block, odd widths, and rows split at random. */
+START_TEST(kernels_match_scalar)
+{
+    static const uint32_t sizes[][2] = {{1, 37}, {2, 9}, {3, 40}, {5, 5}, {64, 64}, {97, 61}, {250, 3}};
+    uint64_t rng = 101 + (uint64_t)_i;
+    test_mesh m;
+    size_t s;
+    kernel_mesh(&m, _i, &rng);
+    for (s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+        tbn_mesh mesh = as_mesh(&m);
+        uint32_t w = sizes[s][0], h = sizes[s][1], row;
+        size_t bytes = (size_t)w * h * sizeof(tbn_texel);
+        tbn_texel *scalar = (tbn_texel *)malloc(bytes), *got = (tbn_texel *)malloc(bytes);
+        int level;
+        ck_assert_ptr_nonnull(scalar);
+        ck_assert_ptr_nonnull(got);
+        ASSERT_STATUS(tbni_texel_map_at(TBNI_LEVEL_SCALAR, &mesh, w, h, 0, h, scalar), TBN_OK);
+        for (level = TBNI_LEVEL_SSE2; level <= TBNI_LEVEL_BEST; level++) {
+            if (level != TBNI_LEVEL_BEST && (int)tbni_level_have((tbni_level)level) != level)
+                continue;
+            memset(got, 0x5A, bytes);
+            for (row = 0; row < h;) {
+                uint32_t end = row + 1 + (uint32_t)(test_rand_next(&rng) % 12);
+                end = end > h ? h : end;
+                ASSERT_STATUS(tbni_texel_map_at((tbni_level)level, &mesh, w, h, row, end, got), TBN_OK);
+                row = end;
+            }
+            ck_assert_msg(memcmp(scalar, got, bytes) == 0, "layout %d, %ux%u, level %s", _i, w, h,
+                          tbni_level_name(tbni_level_have((tbni_level)level)));
+        }
+        free(scalar);
+        free(got);
+    }
     mesh_free(&m);
 }
 END_TEST
@@ -1638,6 +1715,7 @@ static Suite *texel_suite(void)
     tcase_add_test(core, slivers_and_single_centres);
     tcase_add_test(core, outside_the_map_is_clipped);
     tcase_add_test(core, rows_split_any_way);
+    tcase_add_loop_test(core, kernels_match_scalar, 0, 3);
     tcase_add_test(core, dilate_matches_brute_force);
     tcase_add_test(core, dilate_ties_by_hand);
     tcase_add_test(core, space_rows_split_any_way);
