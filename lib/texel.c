@@ -35,8 +35,7 @@ typedef struct raster {
 static void clear_rows(tbn_texel *texels, size_t width, uint32_t begin, uint32_t end)
 {
     /* Whole blocks of a constant copy, which compilers store as full
-     * vectors; a texel at a time the 12-byte stores cost more than the
-     * rasterising that follows. */
+     * vectors rather than as three stores a texel. */
     tbn_texel blank[16], *p = texels + (size_t)begin * width;
     size_t n = (size_t)(end - begin) * width, i;
     for (i = 0; i < 16; i++) {
