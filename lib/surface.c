@@ -420,9 +420,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                 normalize_block(d, ok, n);
                 for (i = 0; i < n; i++) {
                     if (ok[i]) {
-                        out[i][0] = (float)d[i][0];
-                        out[i][1] = (float)d[i][1];
-                        out[i][2] = (float)d[i][2];
+                        tbni_narrow3(d[i], out[i]);
                     } else {
                         out[i][0] = 0.0f;
                         out[i][1] = 0.0f;
@@ -449,9 +447,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                 normalize_block(d, ok, n);
                 for (i = 0; i < n; i++) {
                     if (ok[i]) {
-                        out[i][0] = (float)d[i][0];
-                        out[i][1] = (float)d[i][1];
-                        out[i][2] = (float)d[i][2];
+                        tbni_narrow3(d[i], out[i]);
                     } else {
                         widen(frame[i] + 6, d[i], 3);
                         narrow_or_z(d[i], out[i]);
