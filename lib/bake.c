@@ -426,14 +426,37 @@ static const low_triangle *triangle_in(const bake_job *job, low_triangle lts[2],
     return &lts[slot];
 }
 
+/* The waiting texels w[0 .. count) (count 1 or 2, one ray each) cast
+ * together and stored; returns how many missed. */
+static size_t cast_waiting(const bake_job *job, const low_triangle lts[2], const waiting_texel *w, int count)
+{
+    texel_sum sum[2];
+    texel_sum *const sums[2] = { &sum[0], &sum[1] };
+    bake_ray rays[2];
+    size_t misses = 0;
+    int i;
+    memset(sum, 0, sizeof sum);
+    ray_begin(job, &lts[w[0].slot], w[0].b1, w[0].b2, &rays[0]);
+    if (count == 2)
+        ray_begin(job, &lts[w[1].slot], w[1].b1, w[1].b2, &rays[1]);
+    else
+        rays[1] = rays[0]; /* not cast: only initialised */
+    cast_rays(job, rays, count, sums);
+    for (i = 0; i < count; i++) {
+        misses += sum[i].missed > 0;
+        store_texel(job, w[i].r, w[i].c, &sum[i]);
+    }
+    return misses;
+}
+
 /* Texels of one ray go two by two (tbni_bvh_cast2); a supersampled texel's
  * rays go two by two within it. */
 static size_t run(const bake_job *job, uint32_t row_begin, uint32_t row_end)
 {
     low_triangle lts[2];
     uint32_t loaded[2] = { TBN_NO_TRIANGLE, TBN_NO_TRIANGLE }, n = job->supersample;
-    waiting_texel waiting = { 0, 0, 0, 0.0f, 0.0f };
-    bool is_waiting = false;
+    waiting_texel waiting[2];
+    int n_waiting = 0;
     size_t r, c, misses = 0;
     for (r = row_begin; r < row_end; r++)
         for (c = 0; c < job->width; c++) {
@@ -446,29 +469,19 @@ static size_t run(const bake_job *job, uint32_t row_begin, uint32_t row_end)
              * not need. */
             slot = loaded[0] == t->triangle ? 0
                    : loaded[1] == t->triangle ? 1
-                   : is_waiting               ? 1 - waiting.slot
+                   : n_waiting                ? 1 - waiting[0].slot
                                               : 0;
             lt = triangle_in(job, lts, loaded, slot, t->triangle);
             if (n == 1 || !lt->usable) {
-                if (!is_waiting) {
-                    waiting.r = r;
-                    waiting.c = c;
-                    waiting.slot = slot;
-                    waiting.b1 = t->b1;
-                    waiting.b2 = t->b2;
-                    is_waiting = true;
-                } else {
-                    texel_sum sum[2];
-                    texel_sum *const sums[2] = { &sum[0], &sum[1] };
-                    bake_ray rays[2];
-                    memset(sum, 0, sizeof sum);
-                    ray_begin(job, &lts[waiting.slot], waiting.b1, waiting.b2, &rays[0]);
-                    ray_begin(job, lt, t->b1, t->b2, &rays[1]);
-                    cast_rays(job, rays, 2, sums);
-                    misses += (size_t)(sum[0].missed > 0) + (size_t)(sum[1].missed > 0);
-                    store_texel(job, waiting.r, waiting.c, &sum[0]);
-                    store_texel(job, r, c, &sum[1]);
-                    is_waiting = false;
+                waiting_texel *w = &waiting[n_waiting++];
+                w->r = r;
+                w->c = c;
+                w->slot = slot;
+                w->b1 = t->b1;
+                w->b2 = t->b2;
+                if (n_waiting == 2) {
+                    misses += cast_waiting(job, lts, waiting, 2);
+                    n_waiting = 0;
                 }
             } else {
                 texel_sum sum;
@@ -492,16 +505,8 @@ static size_t run(const bake_job *job, uint32_t row_begin, uint32_t row_end)
                 store_texel(job, r, c, &sum);
             }
         }
-    if (is_waiting) {
-        texel_sum sum;
-        texel_sum *const sums[2] = { &sum, &sum };
-        bake_ray ray;
-        memset(&sum, 0, sizeof sum);
-        ray_begin(job, &lts[waiting.slot], waiting.b1, waiting.b2, &ray);
-        cast_rays(job, &ray, 1, sums);
-        misses += sum.missed > 0;
-        store_texel(job, waiting.r, waiting.c, &sum);
-    }
+    if (n_waiting)
+        misses += cast_waiting(job, lts, waiting, n_waiting);
     return misses;
 }
 
