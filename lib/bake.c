@@ -349,6 +349,8 @@ static void cast_rays(const bake_job *job, const bake_ray *rays, int count, texe
 {
     tbn_hit hit[2];
     int found[2] = { 0, 0 }, i;
+    /* Read only where found, which compilers cannot always see. */
+    memset(hit, 0, sizeof hit);
     if (count == 2 && rays[0].castable && rays[1].castable) {
         const float origin[2][3] = { { rays[0].origin[0], rays[0].origin[1], rays[0].origin[2] },
                                      { rays[1].origin[0], rays[1].origin[1], rays[1].origin[2] } };
