@@ -31,11 +31,33 @@ static tbn_status check_attribute(const float *data, size_t stride, size_t count
     return TBN_OK;
 }
 
+/* Whether every index is below vertex_count. Blocks gather the compare
+ * results with an OR and no branch per index, which compilers turn into
+ * vector compares, so that the scan of a large mesh runs near memory speed
+ * instead of a compare and a branch at a time. */
+static bool indices_below(const uint32_t *indices, size_t count, size_t vertex_count)
+{
+    enum { SCAN_BLOCK = 4096 };
+    uint32_t limit;
+    size_t i = 0;
+    if (vertex_count > UINT32_MAX)
+        return true;
+    limit = (uint32_t)vertex_count;
+    while (i < count) {
+        size_t end = count - i > SCAN_BLOCK ? i + SCAN_BLOCK : count;
+        uint32_t outside = 0;
+        for (; i < end; i++)
+            outside |= (uint32_t)(tbni_index(indices, i) >= limit);
+        if (outside)
+            return false;
+    }
+    return true;
+}
+
 static tbn_status mesh_check(const tbn_mesh *mesh, unsigned needs, bool scan, tbni_mesh *out)
 {
     tbni_mesh m;
     tbn_status status;
-    size_t i;
 
     if (!mesh || !out)
         return TBN_E_NULL;
@@ -67,9 +89,8 @@ static tbn_status mesh_check(const tbn_mesh *mesh, unsigned needs, bool scan, tb
     if (mesh->indices) {
         if (tbni_check_array(mesh->indices, mesh->index_count, 0, sizeof(uint32_t)) != TBN_OK)
             return TBN_E_RANGE;
-        for (i = 0; scan && i < mesh->index_count; i++)
-            if ((size_t)tbni_index(mesh->indices, i) >= mesh->vertex_count)
-                return TBN_E_RANGE;
+        if (scan && !indices_below(mesh->indices, mesh->index_count, mesh->vertex_count))
+            return TBN_E_RANGE;
     }
     *out = m;
     return TBN_OK;
