@@ -87,16 +87,6 @@ KFN vi k_round_away(vf v)
     return I_ADD(i, CAST_FI(F_CMPLE(f, F_SET1(-0.5f))));
 }
 
-/* tbni_unorm_from_signed for n in [-1, 1]: the clamp gives its two early returns. */
-KFN vi k_unorm(vf n, float m)
-{
-    vf v = F_MUL(F_ADD(F_MUL(F_SET1(0.5f), n), F_SET1(0.5f)), F_SET1(m));
-    vi i;
-    v = F_MIN(F_MAX(v, F_SET1(0.0f)), F_SET1(m));
-    i = F_CVTT(v);
-    return I_SUB(i, CAST_FI(F_CMPGE(F_SUB(v, I_CVT(i)), F_SET1(0.5f))));
-}
-
 KFN int k_unit(vf x, vf y, vf z, vf *nx, vf *ny, vf *nz)
 {
     vf len2 = F_ADD(F_ADD(F_MUL(x, x), F_MUL(y, y)), F_MUL(z, z));
@@ -236,7 +226,7 @@ KFN_LOOP int k_encode_block(tbn_encoding encoding, vf x, vf y, vf z, vi *w0, vi 
             if (family == TBNI_FAMILY_SNORM)
                 c[k] = I_AND(k_round_away(F_MUL(n[k], F_SET1(mf))), I_SET1(m == 127 ? 0xFF : 0xFFFF));
             else
-                c[k] = k_unorm(n[k], mf);
+                c[k] = v_unorm_of_unit(n[k], mf); /* k_unit's |n| stays below 1 + 2^-20 */
         }
         if (m == 127 || m == 255) {
             *w0 = I_OR(I_OR(c[0], I_SLLI(c[1], 8)), family == TBNI_FAMILY_RG ? I_SET1(0) : I_SLLI(c[2], 16));
