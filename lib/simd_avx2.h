@@ -78,6 +78,9 @@ typedef __m256d vd;
 #define D_SET1 _mm256_set1_pd
 #define D_ZERO _mm256_setzero_pd
 #define D_STOREU _mm256_storeu_pd
+#define D_LOADU _mm256_loadu_pd
+/* Rounded to float and widened back: the value a float variable holds. */
+#define D_ROUND_F(v) _mm256_cvtps_pd(_mm256_cvtpd_ps(v))
 #define D_ADD _mm256_add_pd
 #define D_SUB _mm256_sub_pd
 #define D_MUL _mm256_mul_pd

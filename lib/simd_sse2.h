@@ -81,6 +81,9 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define D_SET1 _mm_set1_pd
 #define D_ZERO _mm_setzero_pd
 #define D_STOREU _mm_storeu_pd
+#define D_LOADU _mm_loadu_pd
+/* Rounded to float and widened back: the value a float variable holds. */
+#define D_ROUND_F(v) _mm_cvtps_pd(_mm_cvtpd_ps(v))
 #define D_ADD _mm_add_pd
 #define D_SUB _mm_sub_pd
 #define D_MUL _mm_mul_pd

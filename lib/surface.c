@@ -278,6 +278,9 @@ static bool finite_vec(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
+typedef size_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, double[3][TBNI_SPACE_BLOCK],
+                                  unsigned char[TBNI_SPACE_BLOCK]);
+
 typedef struct space_job {
     tbni_surface surface;
     const tbn_texel *texels;
@@ -287,6 +290,9 @@ typedef struct space_job {
     tbn_format src_format, dst_format;
     uint32_t width;
     double green; /* -1 for TBN_GREEN_UP: the stored y is -y */
+    /* The MikkTSpace-frame kernel of an object-to-tangent conversion, or
+     * NULL for the reference alone. */
+    space_kernel_fn kernel;
 } space_job;
 
 tbn_status tbni_texel_rows_check(const tbn_texel *texels, uint32_t width, uint32_t height, uint32_t row_begin,
@@ -352,7 +358,7 @@ static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, c
 /* Texels converted per block: the stages below run over a whole block each,
  * so the long dependency chains of neighbouring texels (square roots,
  * divisions) overlap instead of waiting on one another. */
-enum { SPACE_BLOCK = 32 };
+enum { SPACE_BLOCK = TBNI_SPACE_BLOCK };
 
 /* tbni_normalize_fast_d on each v[i] with ok[i], in stages: the lengths, then
  * the reciprocal roots in a loop of their own, whose chains the processor
@@ -378,6 +384,75 @@ static void normalize_block(double v[][3], bool ok[], int n)
     }
 }
 
+/* One block of an object-to-tangent conversion through the MikkTSpace
+ * frame on the kernel: the corners interpolated and the texels read here,
+ * the frames, solves and normalisations in the kernel's lanes (the block
+ * padded to whole vectors with copies of its first texel), and the texels
+ * the kernel leaves, through the reference. */
+static void mikk_block(const space_job *job, const tbn_texel *row, const unsigned char *src, const size_t *col,
+                       int n, tbni_corners *corners, uint32_t *last, float out[][3])
+{
+    tbni_space_lanes lanes;
+    double d[3][SPACE_BLOCK];
+    unsigned char redo[SPACE_BLOCK];
+    bool finite[SPACE_BLOCK];
+    int i, k, padded = n;
+    for (i = 0; i < n; i++) {
+        const tbn_texel *t = &row[col[i]];
+        double w[3], nn[3], tt[4], v[3];
+        if (t->triangle != *last) {
+            *last = t->triangle;
+            tbni_surface_corners(&job->surface, *last, corners);
+        }
+        w[1] = (double)t->b1;
+        w[2] = (double)t->b2;
+        w[0] = 1.0 - w[1] - w[2];
+        tbni_interpolate(w, corners->n[0], corners->n[1], corners->n[2], 3, nn);
+        tbni_interpolate(w, corners->t[0], corners->t[1], corners->t[2], 4, tt);
+        tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
+        finite[i] = finite_vec(v);
+        for (k = 0; k < 3; k++) {
+            lanes.n[k][i] = nn[k];
+            lanes.v[k][i] = finite[i] ? v[k] : 0.0;
+        }
+        for (k = 0; k < 4; k++)
+            lanes.t[k][i] = tt[k];
+    }
+    while (padded % 4 != 0 && padded < SPACE_BLOCK) {
+        for (k = 0; k < 3; k++) {
+            lanes.n[k][padded] = lanes.n[k][0];
+            lanes.v[k][padded] = lanes.v[k][0];
+        }
+        for (k = 0; k < 4; k++)
+            lanes.t[k][padded] = lanes.t[k][0];
+        padded++;
+    }
+    (void)job->kernel(&lanes, (size_t)padded, d, redo);
+    for (i = 0; i < n; i++) {
+        if (!finite[i]) {
+            out[i][0] = 0.0f;
+            out[i][1] = 0.0f;
+            out[i][2] = 1.0f;
+        } else if (!redo[i]) {
+            for (k = 0; k < 3; k++)
+                out[i][k] = (float)d[k][i];
+        } else {
+            const tbn_texel *t = &row[col[i]];
+            float frame[9];
+            double bn[3], det, v[3], dir[3];
+            if (t->triangle != *last) {
+                *last = t->triangle;
+                tbni_surface_corners(&job->surface, *last, corners);
+            }
+            (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
+            tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
+            solve_direction(frame, bn, det, v, dir);
+            narrow_or_z(dir, out[i]);
+        }
+        out[i][1] *= (float)job->green;
+    }
+}
+
 static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint32_t row_end)
 {
     tbni_corners corners;
@@ -397,6 +472,12 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
             for (; c < job->width && n < SPACE_BLOCK; c++)
                 if (row[c].triangle != TBN_NO_TRIANGLE)
                     col[n++] = c;
+            if (to_tangent && job->kernel) {
+                mikk_block(job, row, src, col, n, &corners, &last, out);
+                for (i = 0; i < n; i++)
+                    tbni_write_texel(dst + col[i] * job->dst_bytes, job->dst_format, out[i]);
+                continue;
+            }
             for (i = 0; i < n; i++) {
                 const tbn_texel *t = &row[col[i]];
                 if (t->triangle != last) {
@@ -460,26 +541,45 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
     }
 }
 
+static space_kernel_fn space_kernel_at(tbni_level level)
+{
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: return tbni_space_mikk_kernel_avx2;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: return tbni_space_mikk_kernel_sse2;
+#endif
+    default: return NULL;
+    }
+}
+
+tbn_status tbni_space_map_at(tbni_level level, bool to_tangent, const tbn_surface *surface,
+                             const tbn_texel *texels, const tbn_image *src, tbn_green green, tbn_image *dst,
+                             uint32_t row_begin, uint32_t row_end)
+{
+    space_job job;
+    tbn_status status = prepare(surface, texels, src, to_tangent, green, dst, row_begin, row_end, &job);
+    if (status != TBN_OK)
+        return status;
+    job.kernel = to_tangent && job.surface.pixel_frame == TBN_PIXEL_MIKK ? space_kernel_at(level) : NULL;
+    run(&job, to_tangent, row_begin, row_end);
+    return TBN_OK;
+}
+
 tbn_status tbn_object_to_tangent_map(const tbn_surface *surface, const tbn_texel *texels,
                                      const tbn_image *object_map, tbn_green green, tbn_image *tangent_map,
                                      uint32_t row_begin, uint32_t row_end)
 {
-    space_job job;
-    tbn_status status = prepare(surface, texels, object_map, true, green, tangent_map, row_begin, row_end, &job);
-    if (status != TBN_OK)
-        return status;
-    run(&job, true, row_begin, row_end);
-    return TBN_OK;
+    return tbni_space_map_at(TBNI_LEVEL_BEST, true, surface, texels, object_map, green, tangent_map, row_begin,
+                             row_end);
 }
 
 tbn_status tbn_tangent_to_object_map(const tbn_surface *surface, const tbn_texel *texels,
                                      const tbn_image *tangent_map, tbn_green green, tbn_image *object_map,
                                      uint32_t row_begin, uint32_t row_end)
 {
-    space_job job;
-    tbn_status status = prepare(surface, texels, tangent_map, false, green, object_map, row_begin, row_end, &job);
-    if (status != TBN_OK)
-        return status;
-    run(&job, false, row_begin, row_end);
-    return TBN_OK;
+    return tbni_space_map_at(TBNI_LEVEL_BEST, false, surface, texels, tangent_map, green, object_map, row_begin,
+                             row_end);
 }

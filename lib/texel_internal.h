@@ -157,6 +157,42 @@ TBNI_TEXEL_KERNELS(avx2)
 tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t width, uint32_t height,
                              uint32_t row_begin, uint32_t row_end, tbn_texel *texels);
 
+/* ---- The object-to-tangent conversion, shared with its kernels ---- */
+
+/* Texels converted a block at a time. */
+#define TBNI_SPACE_BLOCK 32
+
+/* A block's texels for the MikkTSpace-frame kernels, one array entry each:
+ * the interpolated normal n and tangent t (xyz and w) in double, as
+ * tbni_surface_eval forms them before rounding, and the finite object-space
+ * vector v. */
+typedef struct tbni_space_lanes {
+    double n[3][TBNI_SPACE_BLOCK], t[4][TBNI_SPACE_BLOCK], v[3][TBNI_SPACE_BLOCK];
+} tbni_space_lanes;
+
+/* Texels [0, count) of a block taken to tangent space through the
+ * MikkTSpace pixel frame: out gets the direction normalised, as the
+ * reference computes it, and redo[i] is 1 where the reference leaves that
+ * path (a non-finite or singular frame, a length outside
+ * tbni_normalize_fast_d's fast range), whose out is then meaningless. Whole
+ * vectors from the start; returns how many texels it did. */
+#define TBNI_SPACE_KERNELS(isa) \
+    size_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, \
+                                        double out[3][TBNI_SPACE_BLOCK], unsigned char redo[TBNI_SPACE_BLOCK]);
+#if defined(TBNI_SSE2)
+TBNI_SPACE_KERNELS(sse2)
+#endif
+#if defined(TBNI_AVX2)
+TBNI_SPACE_KERNELS(avx2)
+#endif
+#undef TBNI_SPACE_KERNELS
+
+/* tbn_object_to_tangent_map and tbn_tangent_to_object_map with the kernels
+ * of the highest level at most `level` (TBNI_LEVEL_SCALAR: the reference). */
+tbn_status tbni_space_map_at(tbni_level level, bool to_tangent, const tbn_surface *surface,
+                             const tbn_texel *texels, const tbn_image *src, tbn_green green, tbn_image *dst,
+                             uint32_t row_begin, uint32_t row_end);
+
 /* sum_k w[k] v_k[j] in double, for j < n: a point of a triangle's corner
  * values at barycentric weights w. */
 static inline void tbni_interpolate(const double w[3], const float *v0, const float *v1, const float *v2, int n,

@@ -1599,6 +1599,88 @@ START_TEST(no_nan_for_finite_input)
 }
 END_TEST
 
+/* Every level's object-to-tangent kernels write the scalar reference's bytes,
+ * through the MikkTSpace frame and the others, on the test meshes and on
+ * hostile frames (zero, parallel and huge normals and tangents) with NaN,
+ * infinite, zero and huge texels, in every format. */
+START_TEST(space_kernels_match_scalar)
+{
+    enum { N = 61 };
+    static const tbn_format formats[] = { TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8, TBN_FORMAT_RG16, TBN_FORMAT_RGB32F };
+    test_mesh m;
+    float *tangents;
+    tbn_texel *t;
+    uint64_t rng = 1234 + (uint64_t)_i;
+    size_t i;
+    int pf, f, level, green;
+    if (_i == 0) {
+        sphere_mesh(&m, 24, 12);
+        tangents = mikk(&m);
+    } else {
+        grid_mesh(&m, 7);
+        tangents = (float *)malloc(m.vertex_count * 4 * sizeof(float));
+        for (i = 0; i < m.vertex_count; i++) {
+            int k;
+            for (k = 0; k < 3; k++) {
+                m.normals[3 * i + (size_t)k] = (float)(test_rand_unit(&rng) * 2 - 1);
+                tangents[4 * i + (size_t)k] = (float)(test_rand_unit(&rng) * 2 - 1);
+            }
+            tangents[4 * i + 3] = test_rand_unit(&rng) < 0.5 ? -1.0f : 1.0f;
+            if (i % 5 == 0)
+                memset(tangents + 4 * i, 0, 3 * sizeof(float));
+            if (i % 7 == 0)
+                memcpy(tangents + 4 * i, m.normals + 3 * i, 3 * sizeof(float));
+            if (i % 11 == 0)
+                memset(m.normals + 3 * i, 0, 3 * sizeof(float));
+            if (i % 13 == 0) {
+                m.normals[3 * i] = 3e38f;
+                tangents[4 * i + 1] = -3e38f;
+            }
+        }
+    }
+    t = texel_map(&m, N, N);
+    for (pf = 0; pf < 3; pf++)
+        for (f = 0; f < (int)(sizeof formats / sizeof formats[0]); f++)
+            for (green = 0; green < 2; green++) {
+                tbn_surface s = make_surface(&m, tangents, _i == 0, (tbn_pixel_frame)pf);
+                tbn_image obj = image_new(N, N, TBN_FORMAT_RGB32F), want = image_new(N, N, formats[f]);
+                tbn_image got = image_new(N, N, formats[f]);
+                size_t bytes = (size_t)N * N * format_bytes(formats[f]);
+                for (i = 0; i < N * N; i++) {
+                    double v[3];
+                    v[0] = test_rand_unit(&rng) * 2 - 1;
+                    v[1] = test_rand_unit(&rng) * 2 - 1;
+                    v[2] = test_rand_unit(&rng) * 2 - 1;
+                    if (i % 17 == 0)
+                        v[0] = v[1] = v[2] = 0;
+                    if (i % 19 == 0)
+                        v[1] = 1e300;
+                    texel_put(&obj, i, v);
+                }
+                ((float *)obj.pixels)[3 * 5] = NAN;
+                ((float *)obj.pixels)[3 * 9 + 2] = INFINITY;
+                ASSERT_STATUS(tbni_space_map_at(TBNI_LEVEL_SCALAR, true, &s, t, &obj, (tbn_green)green, &want, 0, N),
+                              TBN_OK);
+                for (level = 1; level <= (int)TBNI_LEVEL_BEST; level++) {
+                    if ((int)tbni_level_have((tbni_level)level) != level)
+                        continue;
+                    memset(got.pixels, 0, bytes);
+                    ASSERT_STATUS(tbni_space_map_at((tbni_level)level, true, &s, t, &obj, (tbn_green)green, &got, 0,
+                                                    N),
+                                  TBN_OK);
+                    ck_assert_msg(memcmp(got.pixels, want.pixels, bytes) == 0, "frame %d, format %d, green %d, level %s",
+                                  pf, (int)formats[f], green, tbni_level_name((tbni_level)level));
+                }
+                free(obj.pixels);
+                free(want.pixels);
+                free(got.pixels);
+            }
+    free(t);
+    free(tangents);
+    mesh_free(&m);
+}
+END_TEST
+
 START_TEST(space_validation)
 {
     enum { N = 16 };
@@ -1731,6 +1813,7 @@ static Suite *texel_suite(void)
     tcase_add_test(limits, surface_point_fallbacks_and_validation);
     tcase_add_test(limits, no_nan_for_finite_input);
     tcase_add_test(limits, space_validation);
+    tcase_add_loop_test(limits, space_kernels_match_scalar, 0, 2);
     suite_add_tcase(s, core);
     suite_add_tcase(s, limits);
     return s;

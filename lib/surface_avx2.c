@@ -1,0 +1,12 @@
+/* The object-to-tangent conversion kernel on AVX2, four texels a vector
+ * (lib/surface_body.h over lib/simd_avx2.h). */
+#include "texel_internal.h"
+
+#include <float.h>
+
+#if defined(TBNI_AVX2)
+#include "simd_avx2.h"
+#include "surface_body.h"
+#else
+typedef int tbni_surface_avx2_not_built;
+#endif

@@ -1,0 +1,12 @@
+/* The object-to-tangent conversion kernel on SSE2, two texels a vector
+ * (lib/surface_body.h over lib/simd_sse2.h). */
+#include "texel_internal.h"
+
+#include <float.h>
+
+#if defined(TBNI_SSE2)
+#include "simd_sse2.h"
+#include "surface_body.h"
+#else
+typedef int tbni_surface_sse2_not_built;
+#endif
