@@ -1535,6 +1535,36 @@ START_TEST(space_rows_split_any_way)
 }
 END_TEST
 
+/* An n x n grid whose normals and per-vertex tangents are random, with
+ * zero tangents, tangents parallel to the normal, zero normals and huge
+ * components mixed in: frames that are singular, not finite or fine. */
+static float *hostile_frames(test_mesh *m, unsigned n, uint64_t *rng)
+{
+    float *tangents;
+    size_t i;
+    grid_mesh(m, n);
+    tangents = (float *)malloc(m->vertex_count * 4 * sizeof(float));
+    for (i = 0; i < m->vertex_count; i++) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            m->normals[3 * i + (size_t)k] = (float)(test_rand_unit(rng) * 2 - 1);
+            tangents[4 * i + (size_t)k] = (float)(test_rand_unit(rng) * 2 - 1);
+        }
+        tangents[4 * i + 3] = test_rand_unit(rng) < 0.5 ? -1.0f : 1.0f;
+        if (i % 5 == 0)
+            memset(tangents + 4 * i, 0, 3 * sizeof(float));
+        if (i % 7 == 0)
+            memcpy(tangents + 4 * i, m->normals + 3 * i, 3 * sizeof(float));
+        if (i % 11 == 0)
+            memset(m->normals + 3 * i, 0, 3 * sizeof(float));
+        if (i % 13 == 0) {
+            m->normals[3 * i] = 3e38f;
+            tangents[4 * i + 1] = -3e38f;
+        }
+    }
+    return tangents;
+}
+
 /* Random finite frames, zero and parallel tangents, zero and huge object
  * vectors: every written texel is finite, in both directions, every frame. */
 START_TEST(no_nan_for_finite_input)
@@ -1546,26 +1576,7 @@ START_TEST(no_nan_for_finite_input)
     uint64_t rng = 99;
     size_t i;
     int pf;
-    grid_mesh(&m, 6);
-    tangents = (float *)malloc(m.vertex_count * 4 * sizeof(float));
-    for (i = 0; i < m.vertex_count; i++) {
-        int k;
-        for (k = 0; k < 3; k++) {
-            m.normals[3 * i + (size_t)k] = (float)(test_rand_unit(&rng) * 2 - 1);
-            tangents[4 * i + (size_t)k] = (float)(test_rand_unit(&rng) * 2 - 1);
-        }
-        tangents[4 * i + 3] = test_rand_unit(&rng) < 0.5 ? -1.0f : 1.0f;
-        if (i % 5 == 0)
-            memset(tangents + 4 * i, 0, 3 * sizeof(float));
-        if (i % 7 == 0)
-            memcpy(tangents + 4 * i, m.normals + 3 * i, 3 * sizeof(float));
-        if (i % 11 == 0)
-            memset(m.normals + 3 * i, 0, 3 * sizeof(float));
-        if (i % 13 == 0) {
-            m.normals[3 * i] = 3e38f;
-            tangents[4 * i + 1] = -3e38f;
-        }
-    }
+    tangents = hostile_frames(&m, 6, &rng);
     t = texel_map(&m, N, N);
     for (pf = 0; pf < 3; pf++) {
         tbn_surface s = make_surface(&m, tangents, 0, (tbn_pixel_frame)pf);
@@ -1617,26 +1628,7 @@ START_TEST(space_kernels_match_scalar)
         sphere_mesh(&m, 24, 12);
         tangents = mikk(&m);
     } else {
-        grid_mesh(&m, 7);
-        tangents = (float *)malloc(m.vertex_count * 4 * sizeof(float));
-        for (i = 0; i < m.vertex_count; i++) {
-            int k;
-            for (k = 0; k < 3; k++) {
-                m.normals[3 * i + (size_t)k] = (float)(test_rand_unit(&rng) * 2 - 1);
-                tangents[4 * i + (size_t)k] = (float)(test_rand_unit(&rng) * 2 - 1);
-            }
-            tangents[4 * i + 3] = test_rand_unit(&rng) < 0.5 ? -1.0f : 1.0f;
-            if (i % 5 == 0)
-                memset(tangents + 4 * i, 0, 3 * sizeof(float));
-            if (i % 7 == 0)
-                memcpy(tangents + 4 * i, m.normals + 3 * i, 3 * sizeof(float));
-            if (i % 11 == 0)
-                memset(m.normals + 3 * i, 0, 3 * sizeof(float));
-            if (i % 13 == 0) {
-                m.normals[3 * i] = 3e38f;
-                tangents[4 * i + 1] = -3e38f;
-            }
-        }
+        tangents = hostile_frames(&m, 7, &rng);
     }
     t = texel_map(&m, N, N);
     for (pf = 0; pf < 3; pf++)
