@@ -8,9 +8,6 @@
  * tbni_unorm_from_signed does (v_unorm_of_unit).
  */
 
-/* Bytes ahead of the base and detail rows that the kernel asks for. */
-#define BLEND_PREFETCH_AHEAD 2048
-
 KFN vf blend_channel(vi texels, int shift)
 {
     vi c = I_AND(I_SRLI(texels, shift), I_SET1(0xff));
@@ -26,11 +23,8 @@ KFN_LOOP size_t blend_rows(tbn_blend mode, const unsigned char *base, const unsi
     size_t j;
     for (j = 0; j + W <= count; j += W) {
         vi bt, dt;
-        /* The hardware's prefetching alone leaves a 4096^2 blend well
-         * below memory speed (see MIP_PREFETCH_AHEAD); the addresses are
-         * integers because they may lie past the rows. */
-        V_PREFETCH((uintptr_t)(base + 4 * j) + BLEND_PREFETCH_AHEAD);
-        V_PREFETCH((uintptr_t)(detail + 4 * j) + BLEND_PREFETCH_AHEAD);
+        V_PREFETCH_ROW(base + 4 * j);
+        V_PREFETCH_ROW(detail + 4 * j);
         bt = I_LOADU(base + 4 * j);
         dt = I_LOADU(detail + 4 * j);
         vf bx = blend_channel(bt, 0), by = blend_channel(bt, 8), bz = blend_channel(bt, 16);

@@ -14,12 +14,6 @@
  * the square root and the division holds no other work, and out-of-order
  * execution overlaps many of them instead of stalling on one. */
 #define MIP_BLOCK 8
-/* Bytes ahead of each input row that the kernel asks for: the hardware's
- * own prefetching leaves a 4096^2 level at two fifths of memcpy's rate from
- * DRAM, and 2 KiB ahead brings it near memory speed (measured from 512 B to
- * 4 KiB). The addresses are formed as integers: they may lie past the rows,
- * which a prefetch may touch but a pointer may not point to. */
-#define MIP_PREFETCH_AHEAD 2048
 
 KFN_EXPORT size_t KNAME(tbni_mip_rgba8_kernel)(const unsigned char *row0, const unsigned char *row1, size_t count,
                                                unsigned char *out)
@@ -36,10 +30,10 @@ KFN_EXPORT size_t KNAME(tbni_mip_rgba8_kernel)(const unsigned char *row0, const 
             n = MIP_BLOCK;
         for (b = 0; b < n; b++) {
             const unsigned char *p0 = row0 + 8 * (j + b * W), *p1 = row1 + 8 * (j + b * W);
-            V_PREFETCH((uintptr_t)p0 + MIP_PREFETCH_AHEAD);
-            V_PREFETCH((uintptr_t)p0 + MIP_PREFETCH_AHEAD + 4 * W);
-            V_PREFETCH((uintptr_t)p1 + MIP_PREFETCH_AHEAD);
-            V_PREFETCH((uintptr_t)p1 + MIP_PREFETCH_AHEAD + 4 * W);
+            V_PREFETCH_ROW(p0);
+            V_PREFETCH_ROW(p0 + 4 * W);
+            V_PREFETCH_ROW(p1);
+            V_PREFETCH_ROW(p1 + 4 * W);
             vi a0 = I_LOADU(p0), b0 = I_LOADU(p0 + 4 * W), a1 = I_LOADU(p1), b1 = I_LOADU(p1 + 4 * W);
             /* x and z side by side in 16-bit halves (sums of four codes fit), y alone. */
             vi xz = mip_pair_add(I_ADD(I_AND(a0, m02), I_AND(a1, m02)), I_ADD(I_AND(b0, m02), I_AND(b1, m02)));

@@ -80,6 +80,15 @@ KFN void v_store3_or_redo(float *out, size_t first, vf x, vf y, vf z, int good, 
     }
 }
 
+/* A prefetch of the input row at p, V_ROW_AHEAD bytes ahead, for kernels
+ * that stream whole rows (mip levels, blends). The hardware's prefetching
+ * alone leaves a 4096^2 RGBA8 mip level at two fifths of memcpy's rate from
+ * DRAM; 2 KiB ahead brings it near memory speed (measured from 512 B to
+ * 4 KiB). The address is formed as an integer: it may lie past the row,
+ * which a prefetch may touch but a pointer may not point to. */
+#define V_ROW_AHEAD 2048
+#define V_PREFETCH_ROW(p) V_PREFETCH((uintptr_t)(p) + V_ROW_AHEAD)
+
 /* tbni_unorm_from_signed(x, max) lane by lane, for |x| < 1 + 1 / (2 max)
  * (a component of a vector normalised in float, or of +Z), in five
  * operations. t = (x + 1) max is exactly twice the reference's

@@ -418,7 +418,7 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
         for (k = 0; k < 4; k++)
             lanes.t[k][i] = tt[k];
     }
-    while (padded % 4 != 0 && padded < SPACE_BLOCK) {
+    while (padded % TBNI_SPACE_LANES_MAX != 0) {
         for (k = 0; k < 3; k++) {
             lanes.n[k][padded] = lanes.n[k][0];
             lanes.v[k][padded] = lanes.v[k][0];
@@ -445,7 +445,8 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
                 tbni_surface_corners(&job->surface, *last, corners);
             }
             (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
-            tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
+            for (k = 0; k < 3; k++)
+                v[k] = lanes.v[k][i]; /* the texel as read above: finite here */
             solve_direction(frame, bn, det, v, dir);
             narrow_or_z(dir, out[i]);
         }

@@ -11,6 +11,7 @@
  */
 
 #define DL (W / 2)
+_Static_assert(TBNI_SPACE_LANES_MAX % DL == 0, "padded blocks are whole vectors");
 
 KFN vd k_dot(vd ax, vd ay, vd az, vd bx, vd by, vd bz)
 {
@@ -42,10 +43,12 @@ KFN_EXPORT size_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size
         vd vx = D_LOADU(in->v[0] + i), vy = D_LOADU(in->v[1] + i), vz = D_LOADU(in->v[2] + i);
         vd bx, by, bz, bnx, bny, bnz, det, scale, good, sign, c2x, c2y, c2z, c3x, c3y, c3z, x, y, z, l2, inv;
         int bad, k;
-        k_cross(nx, ny, nz, tx, ty, tz, &bx, &by, &bz);
-        bx = D_ROUND_F(D_MUL(wr, bx));
-        by = D_ROUND_F(D_MUL(wr, by));
-        bz = D_ROUND_F(D_MUL(wr, bz));
+        /* N x T: the bitangent before w and rounding, and solve_direction's
+         * second cofactor row, from the same rounded rows. */
+        k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
+        bx = D_ROUND_F(D_MUL(wr, c2x));
+        by = D_ROUND_F(D_MUL(wr, c2y));
+        bz = D_ROUND_F(D_MUL(wr, c2z));
         /* frame_invertible. surface_eval's test that every row is finite
          * needs no lanes of its own: a non-finite row makes the product of
          * the squared lengths infinite or NaN, which fails the comparison
@@ -56,8 +59,8 @@ KFN_EXPORT size_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size
                       k_dot(nx, ny, nz, nx, ny, nz));
         good = D_AND(D_CMPLT(D_MUL(D_SET1(0x1p-40), scale), D_MUL(det, det)), D_CMPLE(k_abs(det), D_SET1(DBL_MAX)));
         /* solve_direction. */
-        sign = D_OR(D_AND(D_CMPLT(det, D_ZERO()), D_SET1(-1.0)), D_ANDNOT(D_CMPLT(det, D_ZERO()), D_SET1(1.0)));
-        k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
+        /* det < 0 ? -1 : 1, as 1 with the compare's sign bit. */
+        sign = D_OR(D_SET1(1.0), D_AND(D_CMPLT(det, D_ZERO()), D_SET1(-0.0)));
         k_cross(tx, ty, tz, bx, by, bz, &c3x, &c3y, &c3z);
         x = D_MUL(sign, k_dot(vx, vy, vz, bnx, bny, bnz));
         y = D_MUL(sign, k_dot(vx, vy, vz, c2x, c2y, c2z));

@@ -170,7 +170,7 @@ static void raster_triangle(raster *r, const int64_t xs[3], const int64_t ys[3],
             continue;
         if (de > 0) {
             if (e < 0)
-                r0 += -e / de + (-e % de != 0);
+                r0 -= floor_div(e, de); /* ceil(-e / de) */
         } else {
             if (e < 0)
                 return;

@@ -159,8 +159,11 @@ tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t wi
 
 /* ---- The object-to-tangent conversion, shared with its kernels ---- */
 
-/* Texels converted a block at a time. */
+/* Texels converted a block at a time, and the most texels a kernel takes a
+ * vector (AVX2's four double lanes): blocks are padded to a multiple of it. */
 #define TBNI_SPACE_BLOCK 32
+#define TBNI_SPACE_LANES_MAX 4
+_Static_assert(TBNI_SPACE_BLOCK % TBNI_SPACE_LANES_MAX == 0, "blocks hold whole padded vectors");
 
 /* A block's texels for the MikkTSpace-frame kernels, one array entry each:
  * the interpolated normal n and tangent t (xyz and w) in double, as
