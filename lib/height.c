@@ -238,12 +238,18 @@ static void load_working_row(const tbni_height_job *job, const tbni_height_kerne
 
 /* The sliding window's storage: every slot holds one input row's d and s
  * over the strip. Sized for three slots of a full tile; the 5x5 filter's five
- * slots take narrower strips from the same space. */
-#define WINDOW_FLOATS (2 * 3 * TBNI_HEIGHT_TILE)
+ * slots take narrower strips from the same space. Each d and s row starts
+ * WINDOW_SKEW floats past the end of the one before: rows a multiple of
+ * 4 KiB apart (a full tile is 4 KiB) make every load from the window wait
+ * on the store just made into the bottom slot, which the processor cannot
+ * tell apart from it by the address bits it compares first (4K aliasing).
+ * 176 floats spreads the six rows of three slots evenly over 4 KiB. */
+#define WINDOW_SKEW 176
+#define WINDOW_FLOATS (2 * 3 * (TBNI_HEIGHT_TILE + WINDOW_SKEW))
 
 static size_t strip_columns(unsigned slots)
 {
-    size_t columns = WINDOW_FLOATS / (2 * slots);
+    size_t columns = WINDOW_FLOATS / (2 * slots) - WINDOW_SKEW;
     columns -= columns % 16; /* whole vectors of every width */
     return columns < TBNI_HEIGHT_TILE ? columns : TBNI_HEIGHT_TILE;
 }
@@ -270,8 +276,8 @@ void tbni_height_run(const tbni_height_job *job, const tbni_height_kernels *kern
         float *d[SLOTS], *s[SLOTS];
         /* The window's top rows; each output row then brings in its bottom one. */
         for (k = 0; k <= last; k++) {
-            d[k] = window + 2 * k * tile;
-            s[k] = d[k] + tile;
+            d[k] = window + 2 * k * (tile + WINDOW_SKEW);
+            s[k] = d[k] + tile + WINDOW_SKEW;
         }
         for (k = 0; k < last; k++)
             fill_slot(job, kernels, radius, (int64_t)row_begin - (int64_t)radius + (int64_t)k, (uint32_t)x0, n,
@@ -319,6 +325,7 @@ void tbni_height_run(const tbni_height_job *job, const tbni_height_kernels *kern
 }
 
 #undef WINDOW_FLOATS
+#undef WINDOW_SKEW
 
 /* ---- Validation and the entry points ---- */
 

@@ -297,36 +297,46 @@ static KATTR size_t k_encode(tbn_format format, const float *sx, const float *sy
 
 #undef STORE_OUT
 
-/* A whole strip row in one pass for the hottest outputs, RGBA8 and RG8: the
- * new bottom row's d and s (stored into its slot), the slopes from the window,
- * the normal and its codes, vector by vector, so that the filter's arithmetic
- * runs while the divider works on the normalisation. Exactly the stages'
- * expressions; the tail goes through the stages. */
+/* A whole strip row in one pass for the hottest outputs, RGBA8 and RG8, and
+ * the three-row filters: the new bottom row's d and s (stored into its slot
+ * for the rows below, and used from registers here: a wide store does not
+ * forward to the load that would read it back), the slopes from the window,
+ * the normal and its codes, vector by vector, so that the filter's
+ * arithmetic runs while the divider works on the normalisation. Exactly the
+ * stages' expressions; the tail goes through the stages. */
 KFN_LOOP size_t k_fused_loop(tbn_filter filter, tbn_format format, const float *p,
-                                                             float *const *d, float *const *s, unsigned last,
+                                                             float *const *d_slots, float *const *s_slots,
                                                              size_t n, float kx, float ky, int clamp, int nt,
                                                              unsigned char *out)
 {
-    vf vkx = F_SET1(kx), vky = F_SET1(ky), max8 = F_SET1(255.0f);
+    vf vkx = F_SET1(kx), vky = F_SET1(ky), max8 = F_SET1(255.0f), zero = F_ZERO();
     vi alpha = I_SET1(-16777216); /* 0xFF000000 */
+    /* Local copies, which the vector stores cannot be taken to change. */
+    const float *d0 = d_slots[0], *d1 = d_slots[1], *s0 = s_slots[0], *s1 = s_slots[1];
+    float *d2 = d_slots[2], *s2 = s_slots[2];
     size_t i;
+    if (filter == TBN_FILTER_SOBEL5)
+        return 0;
     for (i = 0; i + W <= n; i += W) {
-        vf dv, sv, gx, gy, a, b, x, y, z;
+        vf dv, sv, a, b, x, y, z;
+        vi r, g;
         k_rowprep_at(filter, p, (ptrdiff_t)i, &dv, &sv);
-        F_STOREU(d[last] + i, dv);
-        F_STOREU(s[last] + i, sv);
-        k_window_at(filter, (const float *const *)d, (const float *const *)s, (ptrdiff_t)i, &gx, &gy);
-        k_scale_slopes(gx, gy, vkx, vky, clamp, &a, &b);
+        F_STOREU(d2 + i, dv);
+        F_STOREU(s2 + i, sv);
+        k_scale_slopes(k_smoothing(filter, zero, F_LOADU(d0 + i), F_LOADU(d1 + i), dv, zero),
+                       k_derivative(filter, zero, F_LOADU(s0 + i), F_LOADU(s1 + i), sv, zero), vkx, vky, clamp,
+                       &a, &b);
         k_half_normalise_v(a, b, &x, &y, &z);
+        r = k_quantise(x, max8);
+        g = I_SLLI(k_quantise(y, max8), 8);
         if (format == TBN_FORMAT_RGBA8) {
-            vi r = k_quantise(x, max8), g = k_quantise(y, max8), bl = k_quantise(z, max8);
-            vi px = I_OR(I_OR(r, I_SLLI(g, 8)), I_OR(I_SLLI(bl, 16), alpha));
+            vi px = I_OR(I_OR(r, g), I_OR(I_SLLI(k_quantise(z, max8), 16), alpha));
             if (nt)
                 I_STREAM(out + 4 * i, px);
             else
                 I_STOREU(out + 4 * i, px);
         } else {
-            v_store_low16(out + 2 * i, I_OR(k_quantise(x, max8), I_SLLI(k_quantise(y, max8), 8)));
+            v_store_low16(out + 2 * i, I_OR(r, g));
         }
     }
     return i;
@@ -345,8 +355,8 @@ static KATTR int k_fused(tbn_filter filter, tbn_format format, const float *p, f
         return 0;
 #define FUSED_CALL(F) \
     i = format == TBN_FORMAT_RGBA8 \
-        ? k_fused_loop((F), TBN_FORMAT_RGBA8, p, d, s, last, n, kx, ky, clamp, nt, out) \
-        : k_fused_loop((F), TBN_FORMAT_RG8, p, d, s, last, n, kx, ky, clamp, nt, out)
+        ? k_fused_loop((F), TBN_FORMAT_RGBA8, p, d, s, n, kx, ky, clamp, nt, out) \
+        : k_fused_loop((F), TBN_FORMAT_RG8, p, d, s, n, kx, ky, clamp, nt, out)
     FOR_FILTER(FUSED_CALL)
 #undef FUSED_CALL
     if (i < n)
