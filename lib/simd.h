@@ -30,10 +30,13 @@
 /* Kernel helpers that take a constant (a filter, an encoding) must be inlined
  * for the constant's switch to fold away; plain inline is only a hint. */
 #define TBNI_ALWAYS_INLINE inline __attribute__((always_inline))
+/* A hint that the cache line at p is read soon; no fault, no effect on results. */
+#define TBNI_PREFETCH(p) __builtin_prefetch(p)
 #else
 #define TBNI_TARGET_AVX2
 #define TBNI_TARGET_AVX512
 #define TBNI_ALWAYS_INLINE inline
+#define TBNI_PREFETCH(p) ((void)(p))
 #endif
 
 /* The kernel levels, in the order dispatch tries them downwards. A module's
