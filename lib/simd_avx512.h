@@ -68,22 +68,12 @@ typedef __m512i vi;
 #define I_SLLI(v, n) _mm512_slli_epi32((v), (unsigned)(n))
 #define I_SRAI(v, n) _mm512_srai_epi32((v), (unsigned)(n))
 #define I_SRLI(v, n) _mm512_srli_epi32((v), (unsigned)(n))
-#define I_CMPGT(a, b) _mm512_maskz_mov_epi32(_mm512_cmpgt_epi32_mask((a), (b)), _mm512_set1_epi32(-1))
-#define I_CMPEQ(a, b) _mm512_maskz_mov_epi32(_mm512_cmpeq_epi32_mask((a), (b)), _mm512_set1_epi32(-1))
 #define I_ABS _mm512_abs_epi32
 #define I_MAX _mm512_max_epi32
 #define I_LOADU(p) _mm512_loadu_si512((const void *)(p))
 #define I_STOREU(p, v) _mm512_storeu_si512((void *)(p), (v))
 #define V_PREFETCH(p) _mm_prefetch((const char *)(p), _MM_HINT_T0)
 #define I_STREAM(p, v) _mm512_stream_si512((void *)(p), (v))
-
-/* 1/sqrt(a): the 14-bit estimate and one Newton step, fused. */
-KFN vf F_RSQRT_NR(vf a)
-{
-    vf r = _mm512_rsqrt14_ps(a);
-    vf half_ar = _mm512_mul_ps(_mm512_mul_ps(a, _mm512_set1_ps(0.5f)), r);
-    return _mm512_mul_ps(r, _mm512_fnmadd_ps(half_ar, r, _mm512_set1_ps(1.5f)));
-}
 
 KFN vf v_load_u8(const unsigned char *p)
 {
