@@ -9,6 +9,17 @@
 
 #include <float.h>
 
+/* The UDN, whiteout and linear vectors, written once for the double blend
+ * and its float twin: the xy sums, and z as b.z, b.z d.z or b.z + d.z. */
+#define SUM_BLEND(mode, b, d, o) \
+    do { \
+        (o)[0] = (b)[0] + (d)[0]; \
+        (o)[1] = (b)[1] + (d)[1]; \
+        (o)[2] = (mode) == TBN_BLEND_UDN        ? (b)[2] \
+               : (mode) == TBN_BLEND_WHITEOUT ? (b)[2] * (d)[2] \
+                                              : (b)[2] + (d)[2]; \
+    } while (0)
+
 /* The blended direction, normalised; +Z where the formula's vector is zero
  * or not finite. */
 static void blend_d(tbn_blend mode, const double b[3], const double d[3], double o[3])
@@ -28,20 +39,8 @@ static void blend_d(tbn_blend mode, const double b[3], const double d[3], double
         o[2] = t[2] * s - u[2];
         break;
     }
-    case TBN_BLEND_UDN:
-        o[0] = b[0] + d[0];
-        o[1] = b[1] + d[1];
-        o[2] = b[2];
-        break;
-    case TBN_BLEND_WHITEOUT:
-        o[0] = b[0] + d[0];
-        o[1] = b[1] + d[1];
-        o[2] = b[2] * d[2];
-        break;
-    default: /* TBN_BLEND_LINEAR */
-        o[0] = b[0] + d[0];
-        o[1] = b[1] + d[1];
-        o[2] = b[2] + d[2];
+    default:
+        SUM_BLEND(mode, b, d, o);
         break;
     }
     if (!tbni_normalize_d(o)) {
@@ -76,20 +75,8 @@ static void blend8(tbn_blend mode, const unsigned char *bp, const unsigned char 
             o[0] = o[1] = o[2] = 0.0f;
         break;
     }
-    case TBN_BLEND_UDN:
-        o[0] = b[0] + d[0];
-        o[1] = b[1] + d[1];
-        o[2] = b[2];
-        break;
-    case TBN_BLEND_WHITEOUT:
-        o[0] = b[0] + d[0];
-        o[1] = b[1] + d[1];
-        o[2] = b[2] * d[2];
-        break;
-    default: /* TBN_BLEND_LINEAR */
-        o[0] = b[0] + d[0];
-        o[1] = b[1] + d[1];
-        o[2] = b[2] + d[2];
+    default:
+        SUM_BLEND(mode, b, d, o);
         break;
     }
     l2 = o[0] * o[0] + o[1] * o[1] + o[2] * o[2];
