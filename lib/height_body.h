@@ -301,34 +301,69 @@ static KATTR size_t k_encode(tbn_format format, const float *sx, const float *sy
  * the three-row filters: the new bottom row's d and s (stored into its slot
  * for the rows below, and used from registers here: a wide store does not
  * forward to the load that would read it back), the slopes from the window,
- * the normal and its codes. Exactly the stages' expressions; the tail goes
- * through the stages.
+ * the normal and its codes. Exactly the stages' expressions.
+ *
+ * The vectors sit where their stores are aligned (first column `head`), so
+ * that streamed stores can be used and no store splits a cache line: an
+ * output allocated by malloc, 16-byte aligned, otherwise ran 1.8 times
+ * slower at 4096^2. One vector at column 0 and one ending at n, stored
+ * unaligned, cover the columns before and after them (the overlaps are
+ * written twice with the same values), so for n >= W there is no scalar
+ * tail.
  *
  * A vector's chain from its loads through the square root and the division
  * to its codes is some 75 cycles long, and the processor holds the waiting
  * operations of only a few vectors, so the loop is software-pipelined: the
- * iteration that filters vector v also takes the square root for v - 1,
- * divides for v - 2 and encodes v - 3, whose inputs are then ready or nearly
+ * iteration that filters one vector also takes the square root for the one
+ * before, divides for the one before that and encodes the one before that
  * (19.5 -> 15 cycles a vector of 16 texels, measured on the kernel alone). */
-KFN_LOOP size_t k_fused_loop(tbn_filter filter, tbn_format format, const float *p,
-                                                             float *const *d_slots, float *const *s_slots,
-                                                             size_t n, float kx, float ky, int clamp, int nt,
-                                                             unsigned char *out)
+/* One vector at column i outside the aligned run, its texels [lo, hi) of
+ * the vector's W stored: the others belong to lines the run streams to, and
+ * an ordinary store into a line being streamed costs a round trip to memory
+ * (at 4096^2 with a misaligned output, 1.8 times the whole conversion). */
+KFN_LOOP void k_fused_vector(tbn_filter filter, tbn_format format, const float *p, const float *d0,
+                             const float *d1, const float *s0, const float *s1, float *d2, float *s2, size_t i,
+                             size_t lo, size_t hi, vf vkx, vf vky, int clamp, unsigned char *out)
+{
+    vf dv, sv, a, b, x, y, z, max8 = F_SET1(255.0f), zero = F_ZERO();
+    vi r, g;
+    unsigned char codes[4 * W];
+    size_t bytes = format == TBN_FORMAT_RGBA8 ? 4 : 2;
+    k_rowprep_at(filter, p, (ptrdiff_t)i, &dv, &sv);
+    F_STOREU(d2 + i, dv);
+    F_STOREU(s2 + i, sv);
+    k_scale_slopes(k_smoothing(filter, zero, F_LOADU(d0 + i), F_LOADU(d1 + i), dv, zero),
+                   k_derivative(filter, zero, F_LOADU(s0 + i), F_LOADU(s1 + i), sv, zero), vkx, vky, clamp, &a, &b);
+    k_half_normalise_v(a, b, &x, &y, &z);
+    r = k_quantise(x, max8);
+    g = I_SLLI(k_quantise(y, max8), 8);
+    if (format == TBN_FORMAT_RGBA8)
+        I_STOREU(codes, I_OR(I_OR(r, g), I_OR(I_SLLI(k_quantise(z, max8), 16), I_SET1(-16777216))));
+    else
+        v_store_low16(codes, I_OR(r, g));
+    memcpy(out + bytes * (i + lo), codes + bytes * lo, bytes * (hi - lo));
+}
+
+KFN_LOOP void k_fused_loop(tbn_filter filter, tbn_format format, const float *p, float *const *d_slots,
+                           float *const *s_slots, size_t n, size_t head, float kx, float ky, int clamp, int nt,
+                           unsigned char *out)
 {
     vf vkx = F_SET1(kx), vky = F_SET1(ky), max8 = F_SET1(255.0f), zero = F_ZERO(), one = F_SET1(1.0f);
     vi alpha = I_SET1(-16777216); /* 0xFF000000 */
     /* Local copies, which the vector stores cannot be taken to change. */
     const float *d0 = d_slots[0], *d1 = d_slots[1], *s0 = s_slots[0], *s1 = s_slots[1];
     float *d2 = d_slots[2], *s2 = s_slots[2];
-    size_t vectors = n / W, v;
+    size_t vectors = (n - head) / W, v;
     /* The slopes of the vectors in the later stages, and what each stage
      * hands to the next: the squared length + 1, its root, its reciprocal. */
     vf a1 = zero, b1 = zero, l1 = one, a2 = zero, b2 = zero, root2 = one, a3 = zero, b3 = zero, inv3 = one;
     if (filter == TBN_FILTER_SOBEL5)
-        return 0;
+        return;
+    if (head > 0)
+        k_fused_vector(filter, format, p, d0, d1, s0, s1, d2, s2, 0, 0, head, vkx, vky, clamp, out);
     for (v = 0; v < vectors + 3; v++) {
         if (v >= 3) {
-            size_t i = (v - 3) * W;
+            size_t i = head + (v - 3) * W;
             vf half_inv = F_MUL(F_SET1(0.5f), inv3);
             vi r = k_quantise(F_MUL(a3, half_inv), max8), g = I_SLLI(k_quantise(F_MUL(b3, half_inv), max8), 8);
             if (format == TBN_FORMAT_RGBA8) {
@@ -348,7 +383,7 @@ KFN_LOOP size_t k_fused_loop(tbn_filter filter, tbn_format format, const float *
         b2 = b1;
         root2 = F_SQRT(l1);
         if (v < vectors) {
-            size_t i = v * W;
+            size_t i = head + v * W;
             vf dv, sv;
             k_rowprep_at(filter, p, (ptrdiff_t)i, &dv, &sv);
             F_STOREU(d2 + i, dv);
@@ -359,29 +394,40 @@ KFN_LOOP size_t k_fused_loop(tbn_filter filter, tbn_format format, const float *
             l1 = F_ADD(F_ADD(F_MUL(a1, a1), F_MUL(b1, b1)), one);
         }
     }
-    return vectors * W;
+    if (head + vectors * W < n)
+        k_fused_vector(filter, format, p, d0, d1, s0, s1, d2, s2, n - W, W - (n - head - vectors * W), W, vkx, vky,
+                       clamp, out);
 }
 
 static KATTR int k_fused(tbn_filter filter, tbn_format format, const float *p, float *const *d,
                               float *const *s, size_t n, float kx, float ky, int clamp, int stream,
                               unsigned char *out, size_t *done)
 {
-    unsigned last = 2 * tbni_height_radius(filter);
-    int nt = stream && ((uintptr_t)out % sizeof(vi)) == 0;
-    size_t i = 0;
+    size_t bytes = format == TBN_FORMAT_RGBA8 ? 4 : 2, line = W * bytes, misaligned = (uintptr_t)out % line;
+    /* The first column whose store is aligned, where texels can be. */
+    size_t head = misaligned % bytes == 0 ? (line - misaligned) % line / bytes : 0;
+    int nt;
     /* The 5x5 window's nine loads and sums per vector run faster as separate
      * passes (measured), so it keeps them. */
     if ((format != TBN_FORMAT_RGBA8 && format != TBN_FORMAT_RG8) || filter == TBN_FILTER_SOBEL5)
         return 0;
+    if (n < W) {
+        /* Too narrow for a vector: the stages do it all. */
+        k_rowprep(filter, p, n, d[2], s[2]);
+        *done = 0;
+        return 1;
+    }
+    if (head + W > n)
+        head = 0;
+    nt = stream && (uintptr_t)(out + head * bytes) % sizeof(vi) == 0;
 #define FUSED_CALL(F) \
-    i = format == TBN_FORMAT_RGBA8 \
-        ? k_fused_loop((F), TBN_FORMAT_RGBA8, p, d, s, n, kx, ky, clamp, nt, out) \
-        : k_fused_loop((F), TBN_FORMAT_RG8, p, d, s, n, kx, ky, clamp, nt, out)
+    if (format == TBN_FORMAT_RGBA8) \
+        k_fused_loop((F), TBN_FORMAT_RGBA8, p, d, s, n, head, kx, ky, clamp, nt, out); \
+    else \
+        k_fused_loop((F), TBN_FORMAT_RG8, p, d, s, n, head, kx, ky, clamp, nt, out)
     FOR_FILTER(FUSED_CALL)
 #undef FUSED_CALL
-    if (i < n)
-        k_rowprep(filter, p + i, n - i, d[last] + i, s[last] + i);
-    *done = i;
+    *done = n;
     return 1;
 }
 
