@@ -99,6 +99,7 @@ typedef __m256d vd;
 #define D_LOAD_F(p) _mm256_cvtps_pd(_mm_loadu_ps(p))
 
 #define D_CMPGE(a, b) _mm256_cmp_pd((a), (b), _CMP_GE_OQ)
+#define D_SELECT(mask, a, b) _mm256_blendv_pd((b), (a), (mask))
 #define D_MOVEMASK _mm256_movemask_pd
 #define I_TO_D_LO(v) _mm256_cvtepi32_pd(_mm256_castsi256_si128(v))
 #define I_TO_D_HI(v) _mm256_cvtepi32_pd(_mm256_extracti128_si256((v), 1))

@@ -3,8 +3,9 @@
  * lib/simd_sse2.h (which says what they promise) that AVX-512F gives without
  * the DQ or BW extensions. Comparisons return a vector of lane masks, as on
  * the other ISAs, so that bodies are written once; the compiler folds the
- * round trip through the mask registers where it can. There are no double
- * operations and no gathering loads yet: no AVX-512 kernel needs them.
+ * round trip through the mask registers where it can. Doubles (vd, the D_
+ * names) have W / 2 lanes; there are no gathering loads yet: no AVX-512
+ * kernel needs them.
  */
 #ifndef TBN_SIMD_VOCABULARY
 #define TBN_SIMD_VOCABULARY "avx512"
@@ -137,6 +138,51 @@ KFN vf v_finite_or_zero(vf h)
 {
     return _mm512_maskz_mov_ps(_mm512_cmp_ps_mask(_mm512_sub_ps(h, h), _mm512_setzero_ps(), _CMP_EQ_OQ), h);
 }
+
+/* ---- Doubles: W / 2 lanes, the D_ names of lib/simd_sse2.h ---- */
+
+typedef __m512d vd;
+
+#define CAST_DI _mm512_castpd_si512 /* a double vector's bits as 32-bit integers, low half first */
+#define CAST_ID _mm512_castsi512_pd
+#define D_SET1 _mm512_set1_pd
+#define D_ZERO _mm512_setzero_pd
+#define D_STOREU _mm512_storeu_pd
+#define D_LOADU _mm512_loadu_pd
+#define D_ROUND_F(v) _mm512_cvtps_pd(_mm512_cvtpd_ps(v))
+#define D_ADD _mm512_add_pd
+#define D_SUB _mm512_sub_pd
+#define D_MUL _mm512_mul_pd
+#define D_DIV _mm512_div_pd
+#define D_SQRT _mm512_sqrt_pd
+#define D_MAX _mm512_max_pd
+#define D_MIN _mm512_min_pd
+/* AVX-512F's bitwise operations are on integers (the pd forms are DQ's). */
+#define D_AND(a, b) CAST_ID(_mm512_and_si512(CAST_DI(a), CAST_DI(b)))
+#define D_OR(a, b) CAST_ID(_mm512_or_si512(CAST_DI(a), CAST_DI(b)))
+#define D_ANDNOT(a, b) CAST_ID(_mm512_andnot_si512(CAST_DI(a), CAST_DI(b)))
+#define V_MASK_TO_D(m) CAST_ID(_mm512_maskz_mov_epi64((m), _mm512_set1_epi64(-1)))
+#define D_CMPLE(a, b) V_MASK_TO_D(_mm512_cmp_pd_mask((a), (b), _CMP_LE_OQ))
+#define D_CMPLT(a, b) V_MASK_TO_D(_mm512_cmp_pd_mask((a), (b), _CMP_LT_OQ))
+#define D_CMPGE(a, b) V_MASK_TO_D(_mm512_cmp_pd_mask((a), (b), _CMP_GE_OQ))
+#define D_SELECT(mask, a, b) CAST_ID(_mm512_ternarylogic_epi64(CAST_DI(mask), CAST_DI(a), CAST_DI(b), 0xca))
+#define D_MOVEMASK(v) ((int)_mm512_cmplt_epi64_mask(CAST_DI(v), _mm512_setzero_si512()))
+#define F_TO_D_LO(v) _mm512_cvtps_pd(_mm512_castps512_ps256(v))
+#define F_TO_D_HI(v) _mm512_cvtps_pd(_mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(v), 1)))
+#define D_LOAD_F(p) _mm512_cvtps_pd(_mm256_loadu_ps(p))
+
+KFN vf v_d_to_f(vd lo, vd hi)
+{
+    __m512d l = _mm512_castps_pd(_mm512_castps256_ps512(_mm512_cvtpd_ps(lo)));
+    return _mm512_castpd_ps(_mm512_insertf64x4(l, _mm256_castps_pd(_mm512_cvtpd_ps(hi)), 1));
+}
+
+KFN vi v_d_cvtt_i(vd lo, vd hi)
+{
+    return _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(lo)), _mm512_cvttpd_epi32(hi), 1);
+}
+
+/* ---- End of the doubles ---- */
 
 #include "simd_generic.h"
 

@@ -103,6 +103,7 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define D_LOAD_F(p) _mm_cvtps_pd(_mm_castsi128_ps(_mm_loadl_epi64((const __m128i *)(const void *)(p))))
 
 #define D_CMPGE _mm_cmpge_pd
+#define D_SELECT(mask, a, b) _mm_or_pd(_mm_and_pd((mask), (a)), _mm_andnot_pd((mask), (b)))
 #define D_MOVEMASK _mm_movemask_pd
 
 /* Lanes 0 .. W/2 - 1 and W/2 .. W - 1 of an integer vector as doubles. */

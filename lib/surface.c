@@ -278,7 +278,7 @@ static bool finite_vec(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-typedef size_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, double[3][TBNI_SPACE_BLOCK],
+typedef size_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, tbni_space_out *,
                                   unsigned char[TBNI_SPACE_BLOCK]);
 
 typedef struct space_job {
@@ -384,73 +384,95 @@ static void normalize_block(double v[][3], bool ok[], int n)
     }
 }
 
+/* A triangle's corner values as the kernels take them (TBNI_SPACE_CORNER). */
+static void kernel_corners(const tbni_corners *c, double out[TBNI_SPACE_CORNER])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        widen(c->n[k], out + 3 * k, 3);
+        widen(c->t[k], out + 9 + 4 * k, 4);
+    }
+}
+
 /* One block of an object-to-tangent conversion through the MikkTSpace
- * frame on the kernel: the corners interpolated and the texels read here,
- * the frames, solves and normalisations in the kernel's lanes (the block
- * padded to whole vectors with copies of its first texel), and the texels
- * the kernel leaves, through the reference. */
-static void mikk_block(const space_job *job, const tbn_texel *row, const unsigned char *src, const size_t *col,
-                       int n, tbni_corners *corners, uint32_t *last, float out[][3])
+ * frame on the kernel, written to dst: the texels read and their triangles'
+ * corners gathered here, the rest in the kernel's lanes (the block padded
+ * to whole loop steps with copies of its last texel, which keeps the slots
+ * in order), and the texels the kernel leaves, through the reference. */
+static void mikk_block(const space_job *job, const tbn_texel *row, const unsigned char *src, unsigned char *dst,
+                       const size_t *col, int n, tbni_corners *corners, uint32_t *last)
 {
     tbni_space_lanes lanes;
-    double d[3][SPACE_BLOCK];
+    tbni_space_out res;
     unsigned char redo[SPACE_BLOCK];
     bool finite[SPACE_BLOCK];
-    int i, k, padded = n;
+    int i, k, padded = n, slot = -1;
+    uint32_t slot_triangle = TBN_NO_TRIANGLE;
+    if (n == 0)
+        return;
+    lanes.green = (float)job->green;
     for (i = 0; i < n; i++) {
         const tbn_texel *t = &row[col[i]];
-        double w[3], nn[3], tt[4], v[3];
-        if (t->triangle != *last) {
-            *last = t->triangle;
-            tbni_surface_corners(&job->surface, *last, corners);
-        }
-        w[1] = (double)t->b1;
-        w[2] = (double)t->b2;
-        w[0] = 1.0 - w[1] - w[2];
-        tbni_interpolate(w, corners->n[0], corners->n[1], corners->n[2], 3, nn);
-        tbni_interpolate(w, corners->t[0], corners->t[1], corners->t[2], 4, tt);
-        tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
-        finite[i] = finite_vec(v);
-        for (k = 0; k < 3; k++) {
-            lanes.n[k][i] = nn[k];
-            lanes.v[k][i] = finite[i] ? v[k] : 0.0;
-        }
-        for (k = 0; k < 4; k++)
-            lanes.t[k][i] = tt[k];
-    }
-    while (padded % TBNI_SPACE_LANES_MAX != 0) {
-        for (k = 0; k < 3; k++) {
-            lanes.n[k][padded] = lanes.n[k][0];
-            lanes.v[k][padded] = lanes.v[k][0];
-        }
-        for (k = 0; k < 4; k++)
-            lanes.t[k][padded] = lanes.t[k][0];
-        padded++;
-    }
-    (void)job->kernel(&lanes, (size_t)padded, d, redo);
-    for (i = 0; i < n; i++) {
-        if (!finite[i]) {
-            out[i][0] = 0.0f;
-            out[i][1] = 0.0f;
-            out[i][2] = 1.0f;
-        } else if (!redo[i]) {
-            for (k = 0; k < 3; k++)
-                out[i][k] = (float)d[k][i];
-        } else {
-            const tbn_texel *t = &row[col[i]];
-            float frame[9];
-            double bn[3], det, v[3], dir[3];
+        double v[3];
+        if (slot < 0 || t->triangle != slot_triangle) {
+            slot_triangle = t->triangle;
+            slot++;
             if (t->triangle != *last) {
                 *last = t->triangle;
                 tbni_surface_corners(&job->surface, *last, corners);
             }
-            (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
-            for (k = 0; k < 3; k++)
-                v[k] = lanes.v[k][i]; /* the texel as read above: finite here */
-            solve_direction(frame, bn, det, v, dir);
-            narrow_or_z(dir, out[i]);
+            kernel_corners(corners, lanes.corner[slot]);
         }
-        out[i][1] *= (float)job->green;
+        lanes.slot[i] = (double)slot;
+        lanes.w1[i] = (double)t->b1;
+        lanes.w2[i] = (double)t->b2;
+        tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
+        finite[i] = finite_vec(v);
+        for (k = 0; k < 3; k++)
+            lanes.v[k][i] = finite[i] ? v[k] : 0.0;
+    }
+    for (; padded % TBNI_SPACE_LANES_MAX != 0; padded++) {
+        lanes.slot[padded] = lanes.slot[n - 1];
+        lanes.w1[padded] = lanes.w1[n - 1];
+        lanes.w2[padded] = lanes.w2[n - 1];
+        for (k = 0; k < 3; k++)
+            lanes.v[k][padded] = lanes.v[k][n - 1];
+    }
+    (void)job->kernel(&lanes, (size_t)padded, &res, redo);
+    for (i = 0; i < n; i++) {
+        unsigned char *px = dst + col[i] * job->dst_bytes;
+        float out[3];
+        if (finite[i] && !redo[i]) {
+            /* The kernels run on x86 alone, where the packed texel's low
+             * byte is stored first. */
+            if (job->dst_format == TBN_FORMAT_RGBA8) {
+                memcpy(px, &res.rgba8[i], 4);
+                continue;
+            }
+            for (k = 0; k < 3; k++)
+                out[k] = res.f[k][i];
+        } else {
+            if (!finite[i]) {
+                out[0] = 0.0f;
+                out[1] = 0.0f;
+                out[2] = 1.0f;
+            } else {
+                const tbn_texel *t = &row[col[i]];
+                float frame[9];
+                double bn[3], det, v[3], dir[3];
+                if (t->triangle != *last) {
+                    *last = t->triangle;
+                    tbni_surface_corners(&job->surface, *last, corners);
+                }
+                (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
+                for (k = 0; k < 3; k++)
+                    v[k] = lanes.v[k][i]; /* the texel as read above: finite here */
+                solve_direction(frame, bn, det, v, dir);
+                narrow_or_z(dir, out);
+            }
+            out[1] *= (float)job->green;
+        }
+        tbni_write_texel(px, job->dst_format, out);
     }
 }
 
@@ -474,9 +496,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                 if (row[c].triangle != TBN_NO_TRIANGLE)
                     col[n++] = c;
             if (to_tangent && job->kernel) {
-                mikk_block(job, row, src, col, n, &corners, &last, out);
-                for (i = 0; i < n; i++)
-                    tbni_write_texel(dst + col[i] * job->dst_bytes, job->dst_format, out[i]);
+                mikk_block(job, row, src, dst, col, n, &corners, &last);
                 continue;
             }
             for (i = 0; i < n; i++) {
@@ -545,8 +565,10 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
 static space_kernel_fn space_kernel_at(tbni_level level)
 {
     switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX512)
+    case TBNI_LEVEL_AVX512: return tbni_space_mikk_kernel_avx512;
+#endif
 #if defined(TBNI_AVX2)
-    case TBNI_LEVEL_AVX512:
     case TBNI_LEVEL_AVX2: return tbni_space_mikk_kernel_avx2;
 #endif
 #if defined(TBNI_SSE2)

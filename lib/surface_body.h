@@ -1,17 +1,20 @@
 /*
  * The kernel of the object-to-tangent conversion through the MikkTSpace
  * pixel frame, written once over the kernel vocabulary and included by
- * surface_sse2.c and surface_avx2.c. A vector holds W / 2 texels, one double
- * lane each, and repeats lib/surface.c's operations in their order: the
- * frame rows rounded to float (B = w (N x T) from the rounded N, T and w),
- * the invertibility test, Cramer's rule with the
- * determinant's sign, and tbni_normalize_fast_d. Lanes where the reference
- * would leave that path (a non-finite or singular frame, a length out of the
- * fast range) are marked for it to redo.
+ * surface_sse2.c, surface_avx2.c and surface_avx512.c. A double vector holds
+ * W / 2 texels and a loop step two of them, W texels, so that the narrowed
+ * results fill a float vector for the quantiser. Each lane repeats
+ * lib/surface.c's operations in their order: the corners interpolated
+ * (tbni_interpolate at w = (1 - b1 - b2, b1, b2)), the frame rows rounded
+ * to float (B = w (N x T) from the rounded N, T and w), the invertibility
+ * test, Cramer's rule with the determinant's sign, tbni_normalize_fast_d,
+ * the narrowing to float and tbni_write_texel's RGBA8 quantiser. Lanes where
+ * the reference would leave that path (a non-finite or singular frame, a
+ * length out of the fast range) are marked for it to redo.
  */
 
 #define DL (W / 2)
-_Static_assert(TBNI_SPACE_LANES_MAX % DL == 0, "padded blocks are whole vectors");
+_Static_assert(TBNI_SPACE_LANES_MAX % W == 0, "padded blocks are whole loop steps");
 
 KFN vd k_dot(vd ax, vd ay, vd az, vd bx, vd by, vd bz)
 {
@@ -31,49 +34,104 @@ KFN vd k_abs(vd v)
     return D_ANDNOT(D_SET1(-0.0), v);
 }
 
-KFN_EXPORT size_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, double out[3][TBNI_SPACE_BLOCK],
+/* w0 a + w1 b + w2 c, left to right as tbni_interpolate sums. */
+KFN vd k_lerp(vd w0, vd w1, vd w2, vd a, vd b, vd c)
+{
+    return D_ADD(D_ADD(D_MUL(w0, a), D_MUL(w1, b)), D_MUL(w2, c));
+}
+
+/* The direction of lanes i .. i + DL - 1 normalised, and the lanes that
+ * kept to the fast path. A vector's lanes span slots first .. last: the
+ * corner values start as the first slot's and each later slot's replace
+ * them in the lanes at or past it, which, slots never decreasing, leaves
+ * every lane its own. */
+KFN void k_solve(const tbni_space_lanes *in, size_t i, vd *ox, vd *oy, vd *oz, vd *ok)
+{
+    int first = (int)in->slot[i], last = (int)in->slot[i + DL - 1], s, j;
+    vd w1 = D_LOADU(in->w1 + i), w2 = D_LOADU(in->w2 + i);
+    vd w0 = D_SUB(D_SUB(D_SET1(1.0), w1), w2);
+    vd c[TBNI_SPACE_CORNER];
+    vd tx, ty, tz, wr, nx, ny, nz, vx, vy, vz;
+    vd bx, by, bz, bnx, bny, bnz, det, scale, good, sign, c2x, c2y, c2z, c3x, c3y, c3z, x, y, z, l2, inv;
+    for (j = 0; j < TBNI_SPACE_CORNER; j++)
+        c[j] = D_SET1(in->corner[first][j]);
+    if (last != first) {
+        vd slot = D_LOADU(in->slot + i);
+        for (s = first + 1; s <= last; s++) {
+            vd at = D_CMPLE(D_SET1((double)s), slot);
+            for (j = 0; j < TBNI_SPACE_CORNER; j++)
+                c[j] = D_SELECT(at, D_SET1(in->corner[s][j]), c[j]);
+        }
+    }
+    /* The rows as the shader holds them: N and T interpolated, rounded. */
+    nx = D_ROUND_F(k_lerp(w0, w1, w2, c[0], c[3], c[6]));
+    ny = D_ROUND_F(k_lerp(w0, w1, w2, c[1], c[4], c[7]));
+    nz = D_ROUND_F(k_lerp(w0, w1, w2, c[2], c[5], c[8]));
+    tx = D_ROUND_F(k_lerp(w0, w1, w2, c[9], c[13], c[17]));
+    ty = D_ROUND_F(k_lerp(w0, w1, w2, c[10], c[14], c[18]));
+    tz = D_ROUND_F(k_lerp(w0, w1, w2, c[11], c[15], c[19]));
+    wr = D_ROUND_F(k_lerp(w0, w1, w2, c[12], c[16], c[20]));
+    vx = D_LOADU(in->v[0] + i);
+    vy = D_LOADU(in->v[1] + i);
+    vz = D_LOADU(in->v[2] + i);
+    /* N x T: the bitangent before w and rounding, and solve_direction's
+     * second cofactor row, from the same rounded rows. */
+    k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
+    bx = D_ROUND_F(D_MUL(wr, c2x));
+    by = D_ROUND_F(D_MUL(wr, c2y));
+    bz = D_ROUND_F(D_MUL(wr, c2z));
+    /* frame_invertible. surface_eval's test that every row is finite
+     * needs no lanes of its own: a non-finite row makes the product of
+     * the squared lengths infinite or NaN, which fails the comparison
+     * below, so such a lane is redone either way. */
+    k_cross(bx, by, bz, nx, ny, nz, &bnx, &bny, &bnz);
+    det = k_dot(tx, ty, tz, bnx, bny, bnz);
+    scale = D_MUL(D_MUL(k_dot(tx, ty, tz, tx, ty, tz), k_dot(bx, by, bz, bx, by, bz)),
+                  k_dot(nx, ny, nz, nx, ny, nz));
+    good = D_AND(D_CMPLT(D_MUL(D_SET1(0x1p-40), scale), D_MUL(det, det)), D_CMPLE(k_abs(det), D_SET1(DBL_MAX)));
+    /* solve_direction. */
+    /* det < 0 ? -1 : 1, as 1 with the compare's sign bit. */
+    sign = D_OR(D_SET1(1.0), D_AND(D_CMPLT(det, D_ZERO()), D_SET1(-0.0)));
+    k_cross(tx, ty, tz, bx, by, bz, &c3x, &c3y, &c3z);
+    x = D_MUL(sign, k_dot(vx, vy, vz, bnx, bny, bnz));
+    y = D_MUL(sign, k_dot(vx, vy, vz, c2x, c2y, c2z));
+    z = D_MUL(sign, k_dot(vx, vy, vz, c3x, c3y, c3z));
+    /* tbni_normalize_fast_d's fast range. */
+    l2 = k_dot(x, y, z, x, y, z);
+    good = D_AND(good, D_AND(D_CMPLT(D_SET1(1e-280), l2), D_CMPLT(l2, D_SET1(1e280))));
+    inv = D_DIV(D_SET1(1.0), D_SQRT(D_SELECT(good, l2, D_SET1(1.0))));
+    *ox = D_MUL(x, inv);
+    *oy = D_MUL(y, inv);
+    *oz = D_MUL(z, inv);
+    *ok = good;
+}
+
+KFN_EXPORT size_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out,
                                                 unsigned char redo[TBNI_SPACE_BLOCK])
 {
     size_t i;
-    for (i = 0; i + DL <= count; i += DL) {
-        vd tx = D_ROUND_F(D_LOADU(in->t[0] + i)), ty = D_ROUND_F(D_LOADU(in->t[1] + i));
-        vd tz = D_ROUND_F(D_LOADU(in->t[2] + i)), wr = D_ROUND_F(D_LOADU(in->t[3] + i));
-        vd nx = D_ROUND_F(D_LOADU(in->n[0] + i)), ny = D_ROUND_F(D_LOADU(in->n[1] + i));
-        vd nz = D_ROUND_F(D_LOADU(in->n[2] + i));
-        vd vx = D_LOADU(in->v[0] + i), vy = D_LOADU(in->v[1] + i), vz = D_LOADU(in->v[2] + i);
-        vd bx, by, bz, bnx, bny, bnz, det, scale, good, sign, c2x, c2y, c2z, c3x, c3y, c3z, x, y, z, l2, inv;
+    for (i = 0; i + W <= count; i += W) {
+        vd xl, yl, zl, okl, xh, yh, zh, okh;
+        vf x, y, z;
+        vi px;
         int bad, k;
-        /* N x T: the bitangent before w and rounding, and solve_direction's
-         * second cofactor row, from the same rounded rows. */
-        k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
-        bx = D_ROUND_F(D_MUL(wr, c2x));
-        by = D_ROUND_F(D_MUL(wr, c2y));
-        bz = D_ROUND_F(D_MUL(wr, c2z));
-        /* frame_invertible. surface_eval's test that every row is finite
-         * needs no lanes of its own: a non-finite row makes the product of
-         * the squared lengths infinite or NaN, which fails the comparison
-         * below, so such a lane is redone either way. */
-        k_cross(bx, by, bz, nx, ny, nz, &bnx, &bny, &bnz);
-        det = k_dot(tx, ty, tz, bnx, bny, bnz);
-        scale = D_MUL(D_MUL(k_dot(tx, ty, tz, tx, ty, tz), k_dot(bx, by, bz, bx, by, bz)),
-                      k_dot(nx, ny, nz, nx, ny, nz));
-        good = D_AND(D_CMPLT(D_MUL(D_SET1(0x1p-40), scale), D_MUL(det, det)), D_CMPLE(k_abs(det), D_SET1(DBL_MAX)));
-        /* solve_direction. */
-        /* det < 0 ? -1 : 1, as 1 with the compare's sign bit. */
-        sign = D_OR(D_SET1(1.0), D_AND(D_CMPLT(det, D_ZERO()), D_SET1(-0.0)));
-        k_cross(tx, ty, tz, bx, by, bz, &c3x, &c3y, &c3z);
-        x = D_MUL(sign, k_dot(vx, vy, vz, bnx, bny, bnz));
-        y = D_MUL(sign, k_dot(vx, vy, vz, c2x, c2y, c2z));
-        z = D_MUL(sign, k_dot(vx, vy, vz, c3x, c3y, c3z));
-        /* tbni_normalize_fast_d's fast range. */
-        l2 = k_dot(x, y, z, x, y, z);
-        good = D_AND(good, D_AND(D_CMPLT(D_SET1(1e-280), l2), D_CMPLT(l2, D_SET1(1e280))));
-        inv = D_DIV(D_SET1(1.0), D_SQRT(D_OR(D_AND(good, l2), D_ANDNOT(good, D_SET1(1.0)))));
-        D_STOREU(out[0] + i, D_MUL(x, inv));
-        D_STOREU(out[1] + i, D_MUL(y, inv));
-        D_STOREU(out[2] + i, D_MUL(z, inv));
-        bad = ~D_MOVEMASK(good);
-        for (k = 0; k < DL; k++)
+        k_solve(in, i, &xl, &yl, &zl, &okl);
+        k_solve(in, i + DL, &xh, &yh, &zh, &okh);
+        /* Narrowed as the reference's (float) casts round; the green
+         * factor is +-1, so its product is exact. */
+        x = v_d_to_f(xl, xh);
+        y = F_MUL(v_d_to_f(yl, yh), F_SET1(in->green));
+        z = v_d_to_f(zl, zh);
+        F_STOREU(out->f[0] + i, x);
+        F_STOREU(out->f[1] + i, y);
+        F_STOREU(out->f[2] + i, z);
+        /* The components of a vector normalised in double and rounded to
+         * float lie in [-1, 1], the range v_unorm_of_unit is exact over. */
+        px = I_OR(I_OR(v_unorm_of_unit(x, 255.0f), I_SLLI(v_unorm_of_unit(y, 255.0f), 8)),
+                  I_OR(I_SLLI(v_unorm_of_unit(z, 255.0f), 16), I_SET1(-16777216))); /* alpha 255 */
+        I_STOREU(out->rgba8 + i, px);
+        bad = ~(D_MOVEMASK(okl) | (D_MOVEMASK(okh) << DL));
+        for (k = 0; k < W; k++)
             redo[i + (size_t)k] = (unsigned char)((bad >> k) & 1);
     }
     return i;

@@ -1,4 +1,4 @@
-/* The object-to-tangent conversion kernel on SSE2, two texels a vector
+/* The object-to-tangent conversion kernel on SSE2, four texels a loop step
  * (lib/surface_body.h over lib/simd_sse2.h). */
 #include "texel_internal.h"
 

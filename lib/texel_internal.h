@@ -160,33 +160,53 @@ tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t wi
 /* ---- The object-to-tangent conversion, shared with its kernels ---- */
 
 /* Texels converted a block at a time, and the most texels a kernel takes a
- * vector (AVX2's four double lanes): blocks are padded to a multiple of it. */
+ * loop step (AVX-512's sixteen float lanes, two vectors of eight doubles):
+ * blocks are padded to a multiple of it. */
 #define TBNI_SPACE_BLOCK 32
-#define TBNI_SPACE_LANES_MAX 4
+#define TBNI_SPACE_LANES_MAX 16
 _Static_assert(TBNI_SPACE_BLOCK % TBNI_SPACE_LANES_MAX == 0, "blocks hold whole padded vectors");
 
+/* The corner values of one triangle for the kernels, widened to double: the
+ * normals of corners 0, 1, 2 (three each), then their tangents (four each). */
+#define TBNI_SPACE_CORNER 21
+
 /* A block's texels for the MikkTSpace-frame kernels, one array entry each:
- * the interpolated normal n and tangent t (xyz and w) in double, as
- * tbni_surface_eval forms them before rounding, and the finite object-space
- * vector v. */
+ * the barycentrics b1 and b2 widened, the slot holding the corner values of
+ * the texel's triangle (as a double; slots never decrease along a block),
+ * and the finite object-space vector v; the slots' corner values; the green
+ * factor the output's y is multiplied by. */
 typedef struct tbni_space_lanes {
-    double n[3][TBNI_SPACE_BLOCK], t[4][TBNI_SPACE_BLOCK], v[3][TBNI_SPACE_BLOCK];
+    double w1[TBNI_SPACE_BLOCK], w2[TBNI_SPACE_BLOCK], slot[TBNI_SPACE_BLOCK], v[3][TBNI_SPACE_BLOCK];
+    double corner[TBNI_SPACE_BLOCK][TBNI_SPACE_CORNER];
+    float green;
 } tbni_space_lanes;
 
+/* A block's results: the tangent-space direction as the reference narrows
+ * it (y times green), and that direction as an RGBA8 texel, x in the low
+ * byte. */
+typedef struct tbni_space_out {
+    float f[3][TBNI_SPACE_BLOCK];
+    uint32_t rgba8[TBNI_SPACE_BLOCK];
+} tbni_space_out;
+
 /* Texels [0, count) of a block taken to tangent space through the
- * MikkTSpace pixel frame: out gets the direction normalised, as the
- * reference computes it, and redo[i] is 1 where the reference leaves that
- * path (a non-finite or singular frame, a length outside
- * tbni_normalize_fast_d's fast range), whose out is then meaningless. Whole
- * vectors from the start; returns how many texels it did. */
+ * MikkTSpace pixel frame, as the reference computes them (corner
+ * interpolation, frame, solve, tbni_normalize_fast_d, narrowing, the
+ * quantiser), and redo[i] is 1 where the reference leaves that path (a
+ * non-finite or singular frame, a length outside tbni_normalize_fast_d's
+ * fast range), whose out is then meaningless. Whole loop steps from the
+ * start; returns how many texels it did. */
 #define TBNI_SPACE_KERNELS(isa) \
-    size_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, \
-                                        double out[3][TBNI_SPACE_BLOCK], unsigned char redo[TBNI_SPACE_BLOCK]);
+    size_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out, \
+                                        unsigned char redo[TBNI_SPACE_BLOCK]);
 #if defined(TBNI_SSE2)
 TBNI_SPACE_KERNELS(sse2)
 #endif
 #if defined(TBNI_AVX2)
 TBNI_SPACE_KERNELS(avx2)
+#endif
+#if defined(TBNI_AVX512)
+TBNI_SPACE_KERNELS(avx512)
 #endif
 #undef TBNI_SPACE_KERNELS
 
