@@ -411,9 +411,10 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
     if (n == 0)
         return;
     lanes.green = (float)job->green;
+    lanes.packed = job->src_format == TBN_FORMAT_RGBA8 || job->src_format == TBN_FORMAT_RGB8;
     for (i = 0; i < n; i++) {
         const tbn_texel *t = &row[col[i]];
-        double v[3];
+        const unsigned char *px = src + col[i] * job->src_bytes;
         if (slot < 0 || t->triangle != slot_triangle) {
             slot_triangle = t->triangle;
             slot++;
@@ -424,19 +425,28 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
             kernel_corners(corners, lanes.corner[slot]);
         }
         lanes.slot[i] = (double)slot;
-        lanes.w1[i] = (double)t->b1;
-        lanes.w2[i] = (double)t->b2;
-        tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
-        finite[i] = finite_vec(v);
-        for (k = 0; k < 3; k++)
-            lanes.v[k][i] = finite[i] ? v[k] : 0.0;
+        lanes.b1[i] = t->b1;
+        lanes.b2[i] = t->b2;
+        if (lanes.packed) {
+            lanes.texel[i] = (uint32_t)px[0] | (uint32_t)px[1] << 8 | (uint32_t)px[2] << 16;
+            finite[i] = true;
+        } else {
+            double v[3];
+            tbni_read_texel(px, job->src_format, v);
+            finite[i] = finite_vec(v);
+            for (k = 0; k < 3; k++)
+                lanes.v[k][i] = finite[i] ? v[k] : 0.0;
+        }
     }
     for (; padded % TBNI_SPACE_LANES_MAX != 0; padded++) {
         lanes.slot[padded] = lanes.slot[n - 1];
-        lanes.w1[padded] = lanes.w1[n - 1];
-        lanes.w2[padded] = lanes.w2[n - 1];
-        for (k = 0; k < 3; k++)
-            lanes.v[k][padded] = lanes.v[k][n - 1];
+        lanes.b1[padded] = lanes.b1[n - 1];
+        lanes.b2[padded] = lanes.b2[n - 1];
+        if (lanes.packed)
+            lanes.texel[padded] = lanes.texel[n - 1];
+        else
+            for (k = 0; k < 3; k++)
+                lanes.v[k][padded] = lanes.v[k][n - 1];
     }
     (void)job->kernel(&lanes, (size_t)padded, &res, redo);
     for (i = 0; i < n; i++) {
@@ -465,8 +475,7 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
                     tbni_surface_corners(&job->surface, *last, corners);
                 }
                 (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
-                for (k = 0; k < 3; k++)
-                    v[k] = lanes.v[k][i]; /* the texel as read above: finite here */
+                tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v); /* finite here */
                 solve_direction(frame, bn, det, v, dir);
                 narrow_or_z(dir, out);
             }

@@ -45,13 +45,13 @@ KFN vd k_lerp(vd w0, vd w1, vd w2, vd a, vd b, vd c)
  * corner values start as the first slot's and each later slot's replace
  * them in the lanes at or past it, which, slots never decreasing, leaves
  * every lane its own. */
-KFN void k_solve(const tbni_space_lanes *in, size_t i, vd *ox, vd *oy, vd *oz, vd *ok)
+KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz, vd *ox, vd *oy, vd *oz, vd *ok)
 {
     int first = (int)in->slot[i], last = (int)in->slot[i + DL - 1], s, j;
-    vd w1 = D_LOADU(in->w1 + i), w2 = D_LOADU(in->w2 + i);
+    vd w1 = D_LOAD_F(in->b1 + i), w2 = D_LOAD_F(in->b2 + i);
     vd w0 = D_SUB(D_SUB(D_SET1(1.0), w1), w2);
     vd c[TBNI_SPACE_CORNER];
-    vd tx, ty, tz, wr, nx, ny, nz, vx, vy, vz;
+    vd tx, ty, tz, wr, nx, ny, nz;
     vd bx, by, bz, bnx, bny, bnz, det, scale, good, sign, c2x, c2y, c2z, c3x, c3y, c3z, x, y, z, l2, inv;
     for (j = 0; j < TBNI_SPACE_CORNER; j++)
         c[j] = D_SET1(in->corner[first][j]);
@@ -71,9 +71,6 @@ KFN void k_solve(const tbni_space_lanes *in, size_t i, vd *ox, vd *oy, vd *oz, v
     ty = D_ROUND_F(k_lerp(w0, w1, w2, c[10], c[14], c[18]));
     tz = D_ROUND_F(k_lerp(w0, w1, w2, c[11], c[15], c[19]));
     wr = D_ROUND_F(k_lerp(w0, w1, w2, c[12], c[16], c[20]));
-    vx = D_LOADU(in->v[0] + i);
-    vy = D_LOADU(in->v[1] + i);
-    vz = D_LOADU(in->v[2] + i);
     /* N x T: the bitangent before w and rounding, and solve_direction's
      * second cofactor row, from the same rounded rows. */
     k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
@@ -115,8 +112,21 @@ KFN_EXPORT size_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size
         vf x, y, z;
         vi px;
         int bad, k;
-        k_solve(in, i, &xl, &yl, &zl, &okl);
-        k_solve(in, i + DL, &xh, &yh, &zh, &okh);
+        if (in->packed) {
+            /* tbni_signed_from_unorm's c (2 / 255) - 1 in float. */
+            vi t = I_LOADU(in->texel + i), byte = I_SET1(255);
+            vf scale = F_SET1(2.0f / 255.0f), one = F_SET1(1.0f);
+            x = F_SUB(F_MUL(I_CVT(I_AND(t, byte)), scale), one);
+            y = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 8), byte)), scale), one);
+            z = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 16), byte)), scale), one);
+            k_solve(in, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &xl, &yl, &zl, &okl);
+            k_solve(in, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &xh, &yh, &zh, &okh);
+        } else {
+            k_solve(in, i, D_LOADU(in->v[0] + i), D_LOADU(in->v[1] + i), D_LOADU(in->v[2] + i), &xl, &yl, &zl,
+                    &okl);
+            k_solve(in, i + DL, D_LOADU(in->v[0] + i + DL), D_LOADU(in->v[1] + i + DL),
+                    D_LOADU(in->v[2] + i + DL), &xh, &yh, &zh, &okh);
+        }
         /* Narrowed as the reference's (float) casts round; the green
          * factor is +-1, so its product is exact. */
         x = v_d_to_f(xl, xh);

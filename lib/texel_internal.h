@@ -171,14 +171,19 @@ _Static_assert(TBNI_SPACE_BLOCK % TBNI_SPACE_LANES_MAX == 0, "blocks hold whole 
 #define TBNI_SPACE_CORNER 21
 
 /* A block's texels for the MikkTSpace-frame kernels, one array entry each:
- * the barycentrics b1 and b2 widened, the slot holding the corner values of
- * the texel's triangle (as a double; slots never decrease along a block),
- * and the finite object-space vector v; the slots' corner values; the green
- * factor the output's y is multiplied by. */
+ * the barycentrics b1 and b2, the slot holding the corner values of the
+ * texel's triangle (as a double; slots never decrease along a block), and
+ * the object-space vector: with packed, an 8-bit RGB texel, red in the low
+ * byte, which the kernel decodes as tbni_read_texel does; otherwise v,
+ * finite. Then the slots' corner values, and the green factor the output's
+ * y is multiplied by. */
 typedef struct tbni_space_lanes {
-    double w1[TBNI_SPACE_BLOCK], w2[TBNI_SPACE_BLOCK], slot[TBNI_SPACE_BLOCK], v[3][TBNI_SPACE_BLOCK];
+    float b1[TBNI_SPACE_BLOCK], b2[TBNI_SPACE_BLOCK];
+    double slot[TBNI_SPACE_BLOCK], v[3][TBNI_SPACE_BLOCK];
+    uint32_t texel[TBNI_SPACE_BLOCK];
     double corner[TBNI_SPACE_BLOCK][TBNI_SPACE_CORNER];
     float green;
+    bool packed;
 } tbni_space_lanes;
 
 /* A block's results: the tangent-space direction as the reference narrows

@@ -1614,16 +1614,44 @@ END_TEST
  * through the MikkTSpace frame and the others, on the test meshes and on
  * hostile frames (zero, parallel and huge normals and tangents) with NaN,
  * infinite, zero and huge texels, in every format. */
+/* An object-space map for the kernel comparisons: RGB32F random vectors
+ * with zero, huge and non-finite ones among them; 8-bit maps every code,
+ * the alpha byte (which is not read) too. */
+static void object_fill(tbn_image *obj, uint64_t *rng)
+{
+    size_t i, count = (size_t)obj->width * obj->height;
+    if (obj->format != TBN_FORMAT_RGB32F) {
+        for (i = 0; i < count * format_bytes(obj->format); i++)
+            ((unsigned char *)obj->pixels)[i] = (unsigned char)(test_rand_unit(rng) * 256);
+        return;
+    }
+    for (i = 0; i < count; i++) {
+        double v[3];
+        v[0] = test_rand_unit(rng) * 2 - 1;
+        v[1] = test_rand_unit(rng) * 2 - 1;
+        v[2] = test_rand_unit(rng) * 2 - 1;
+        if (i % 17 == 0)
+            v[0] = v[1] = v[2] = 0;
+        if (i % 19 == 0)
+            v[1] = 1e300;
+        texel_put(obj, i, v);
+    }
+    ((float *)obj->pixels)[3 * 5] = NAN;
+    ((float *)obj->pixels)[3 * 9 + 2] = INFINITY;
+}
+
 START_TEST(space_kernels_match_scalar)
 {
     enum { N = 61 };
     static const tbn_format formats[] = { TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8, TBN_FORMAT_RG16, TBN_FORMAT_RGB32F };
+    /* The kernels decode 8-bit RGB sources themselves, the others arrive
+     * decoded. */
+    static const tbn_format sources[] = { TBN_FORMAT_RGB32F, TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8 };
     test_mesh m;
     float *tangents;
     tbn_texel *t;
     uint64_t rng = 1234 + (uint64_t)_i;
-    size_t i;
-    int pf, f, level, green;
+    int pf, f, level, green, sf;
     if (_i == 0) {
         sphere_mesh(&m, 24, 12);
         tangents = mikk(&m);
@@ -1633,40 +1661,30 @@ START_TEST(space_kernels_match_scalar)
     t = texel_map(&m, N, N);
     for (pf = 0; pf < 3; pf++)
         for (f = 0; f < (int)(sizeof formats / sizeof formats[0]); f++)
-            for (green = 0; green < 2; green++) {
-                tbn_surface s = make_surface(&m, tangents, _i == 0, (tbn_pixel_frame)pf);
-                tbn_image obj = image_new(N, N, TBN_FORMAT_RGB32F), want = image_new(N, N, formats[f]);
-                tbn_image got = image_new(N, N, formats[f]);
-                size_t bytes = (size_t)N * N * format_bytes(formats[f]);
-                for (i = 0; i < N * N; i++) {
-                    double v[3];
-                    v[0] = test_rand_unit(&rng) * 2 - 1;
-                    v[1] = test_rand_unit(&rng) * 2 - 1;
-                    v[2] = test_rand_unit(&rng) * 2 - 1;
-                    if (i % 17 == 0)
-                        v[0] = v[1] = v[2] = 0;
-                    if (i % 19 == 0)
-                        v[1] = 1e300;
-                    texel_put(&obj, i, v);
-                }
-                ((float *)obj.pixels)[3 * 5] = NAN;
-                ((float *)obj.pixels)[3 * 9 + 2] = INFINITY;
-                ASSERT_STATUS(tbni_space_map_at(TBNI_LEVEL_SCALAR, true, &s, t, &obj, (tbn_green)green, &want, 0, N),
-                              TBN_OK);
-                for (level = 1; level <= (int)TBNI_LEVEL_BEST; level++) {
-                    if ((int)tbni_level_have((tbni_level)level) != level)
-                        continue;
-                    memset(got.pixels, 0, bytes);
-                    ASSERT_STATUS(tbni_space_map_at((tbni_level)level, true, &s, t, &obj, (tbn_green)green, &got, 0,
-                                                    N),
+            for (green = 0; green < 2; green++)
+                for (sf = 0; sf < (int)(sizeof sources / sizeof sources[0]); sf++) {
+                    tbn_surface s = make_surface(&m, tangents, _i == 0, (tbn_pixel_frame)pf);
+                    tbn_image obj = image_new(N, N, sources[sf]), want = image_new(N, N, formats[f]);
+                    tbn_image got = image_new(N, N, formats[f]);
+                    size_t bytes = (size_t)N * N * format_bytes(formats[f]);
+                    object_fill(&obj, &rng);
+                    ASSERT_STATUS(tbni_space_map_at(TBNI_LEVEL_SCALAR, true, &s, t, &obj, (tbn_green)green, &want, 0, N),
                                   TBN_OK);
-                    ck_assert_msg(memcmp(got.pixels, want.pixels, bytes) == 0, "frame %d, format %d, green %d, level %s",
-                                  pf, (int)formats[f], green, tbni_level_name((tbni_level)level));
+                    for (level = 1; level <= (int)TBNI_LEVEL_BEST; level++) {
+                        if ((int)tbni_level_have((tbni_level)level) != level)
+                            continue;
+                        memset(got.pixels, 0, bytes);
+                        ASSERT_STATUS(tbni_space_map_at((tbni_level)level, true, &s, t, &obj, (tbn_green)green, &got, 0,
+                                                        N),
+                                      TBN_OK);
+                        ck_assert_msg(memcmp(got.pixels, want.pixels, bytes) == 0,
+                                      "frame %d, format %d, green %d, source %d, level %s", pf, (int)formats[f], green,
+                                      (int)sources[sf], tbni_level_name((tbni_level)level));
+                    }
+                    free(obj.pixels);
+                    free(want.pixels);
+                    free(got.pixels);
                 }
-                free(obj.pixels);
-                free(want.pixels);
-                free(got.pixels);
-            }
     free(t);
     free(tangents);
     mesh_free(&m);
