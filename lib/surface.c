@@ -278,8 +278,7 @@ static bool finite_vec(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-typedef size_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, tbni_space_out *,
-                                  unsigned char[TBNI_SPACE_BLOCK]);
+typedef uint32_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, tbni_space_out *);
 
 typedef struct space_job {
     tbni_surface surface;
@@ -404,17 +403,18 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
 {
     tbni_space_lanes lanes;
     tbni_space_out res;
-    unsigned char redo[SPACE_BLOCK];
-    bool finite[SPACE_BLOCK];
+    uint32_t redo, nonfinite = 0;
     int i, k, padded = n, slot = -1;
     uint32_t slot_triangle = TBN_NO_TRIANGLE;
+    /* The common case: a run of covered texels, whose texels are read and
+     * written whole. */
+    bool contiguous = n > 0 && col[n - 1] - col[0] == (size_t)(n - 1);
     if (n == 0)
         return;
     lanes.green = (float)job->green;
     lanes.packed = job->src_format == TBN_FORMAT_RGBA8 || job->src_format == TBN_FORMAT_RGB8;
     for (i = 0; i < n; i++) {
         const tbn_texel *t = &row[col[i]];
-        const unsigned char *px = src + col[i] * job->src_bytes;
         if (slot < 0 || t->triangle != slot_triangle) {
             slot_triangle = t->triangle;
             slot++;
@@ -424,18 +424,28 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
             }
             kernel_corners(corners, lanes.corner[slot]);
         }
-        lanes.slot[i] = (double)slot;
+        lanes.slot[i] = (float)slot;
         lanes.b1[i] = t->b1;
         lanes.b2[i] = t->b2;
-        if (lanes.packed) {
-            lanes.texel[i] = (uint32_t)px[0] | (uint32_t)px[1] << 8 | (uint32_t)px[2] << 16;
-            finite[i] = true;
-        } else {
-            double v[3];
-            tbni_read_texel(px, job->src_format, v);
-            finite[i] = finite_vec(v);
-            for (k = 0; k < 3; k++)
-                lanes.v[k][i] = finite[i] ? v[k] : 0.0;
+    }
+    if (job->src_format == TBN_FORMAT_RGBA8 && contiguous) {
+        /* The kernel reads the low three bytes alone. */
+        memcpy(lanes.texel, src + col[0] * 4, (size_t)n * 4);
+    } else {
+        for (i = 0; i < n; i++) {
+            const unsigned char *px = src + col[i] * job->src_bytes;
+            if (lanes.packed) {
+                lanes.texel[i] = (uint32_t)px[0] | (uint32_t)px[1] << 8 | (uint32_t)px[2] << 16;
+            } else {
+                double v[3];
+                tbni_read_texel(px, job->src_format, v);
+                if (!finite_vec(v)) {
+                    nonfinite |= 1u << i;
+                    v[0] = v[1] = v[2] = 0.0;
+                }
+                for (k = 0; k < 3; k++)
+                    lanes.v[k][i] = v[k];
+            }
         }
     }
     for (; padded % TBNI_SPACE_LANES_MAX != 0; padded++) {
@@ -448,13 +458,17 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
             for (k = 0; k < 3; k++)
                 lanes.v[k][padded] = lanes.v[k][n - 1];
     }
-    (void)job->kernel(&lanes, (size_t)padded, &res, redo);
+    redo = job->kernel(&lanes, (size_t)padded, &res) | nonfinite;
+    if (job->dst_format == TBN_FORMAT_RGBA8 && contiguous && (redo & ((n < 32 ? 1u << n : 0u) - 1u)) == 0) {
+        /* The kernels run on x86 alone, where the packed texel's low byte
+         * is stored first. */
+        memcpy(dst + col[0] * 4, res.rgba8, (size_t)n * 4);
+        return;
+    }
     for (i = 0; i < n; i++) {
         unsigned char *px = dst + col[i] * job->dst_bytes;
         float out[3];
-        if (finite[i] && !redo[i]) {
-            /* The kernels run on x86 alone, where the packed texel's low
-             * byte is stored first. */
+        if (!((redo >> i) & 1)) {
             if (job->dst_format == TBN_FORMAT_RGBA8) {
                 memcpy(px, &res.rgba8[i], 4);
                 continue;
@@ -462,7 +476,7 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
             for (k = 0; k < 3; k++)
                 out[k] = res.f[k][i];
         } else {
-            if (!finite[i]) {
+            if ((nonfinite >> i) & 1) {
                 out[0] = 0.0f;
                 out[1] = 0.0f;
                 out[2] = 1.0f;

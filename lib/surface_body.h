@@ -56,7 +56,7 @@ KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz,
     for (j = 0; j < TBNI_SPACE_CORNER; j++)
         c[j] = D_SET1(in->corner[first][j]);
     if (last != first) {
-        vd slot = D_LOADU(in->slot + i);
+        vd slot = D_LOAD_F(in->slot + i);
         for (s = first + 1; s <= last; s++) {
             vd at = D_CMPLE(D_SET1((double)s), slot);
             for (j = 0; j < TBNI_SPACE_CORNER; j++)
@@ -103,15 +103,15 @@ KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz,
     *ok = good;
 }
 
-KFN_EXPORT size_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out,
-                                                unsigned char redo[TBNI_SPACE_BLOCK])
+KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out)
 {
     size_t i;
+    uint32_t redo = 0;
     for (i = 0; i + W <= count; i += W) {
         vd xl, yl, zl, okl, xh, yh, zh, okh;
         vf x, y, z;
         vi px;
-        int bad, k;
+        unsigned good;
         if (in->packed) {
             /* tbni_signed_from_unorm's c (2 / 255) - 1 in float. */
             vi t = I_LOADU(in->texel + i), byte = I_SET1(255);
@@ -140,11 +140,10 @@ KFN_EXPORT size_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size
         px = I_OR(I_OR(v_unorm_of_unit(x, 255.0f), I_SLLI(v_unorm_of_unit(y, 255.0f), 8)),
                   I_OR(I_SLLI(v_unorm_of_unit(z, 255.0f), 16), I_SET1(-16777216))); /* alpha 255 */
         I_STOREU(out->rgba8 + i, px);
-        bad = ~(D_MOVEMASK(okl) | (D_MOVEMASK(okh) << DL));
-        for (k = 0; k < W; k++)
-            redo[i + (size_t)k] = (unsigned char)((bad >> k) & 1);
+        good = (unsigned)D_MOVEMASK(okl) | (unsigned)D_MOVEMASK(okh) << DL;
+        redo |= (uint32_t)(~good & ((1u << W) - 1u)) << i;
     }
-    return i;
+    return redo;
 }
 
 #undef DL

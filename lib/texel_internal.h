@@ -165,6 +165,7 @@ tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t wi
 #define TBNI_SPACE_BLOCK 32
 #define TBNI_SPACE_LANES_MAX 16
 _Static_assert(TBNI_SPACE_BLOCK % TBNI_SPACE_LANES_MAX == 0, "blocks hold whole padded vectors");
+_Static_assert(TBNI_SPACE_BLOCK <= 32, "a block's redo lanes are the bits of a uint32_t");
 
 /* The corner values of one triangle for the kernels, widened to double: the
  * normals of corners 0, 1, 2 (three each), then their tangents (four each). */
@@ -178,8 +179,8 @@ _Static_assert(TBNI_SPACE_BLOCK % TBNI_SPACE_LANES_MAX == 0, "blocks hold whole 
  * finite. Then the slots' corner values, and the green factor the output's
  * y is multiplied by. */
 typedef struct tbni_space_lanes {
-    float b1[TBNI_SPACE_BLOCK], b2[TBNI_SPACE_BLOCK];
-    double slot[TBNI_SPACE_BLOCK], v[3][TBNI_SPACE_BLOCK];
+    float b1[TBNI_SPACE_BLOCK], b2[TBNI_SPACE_BLOCK], slot[TBNI_SPACE_BLOCK];
+    double v[3][TBNI_SPACE_BLOCK];
     uint32_t texel[TBNI_SPACE_BLOCK];
     double corner[TBNI_SPACE_BLOCK][TBNI_SPACE_CORNER];
     float green;
@@ -197,13 +198,12 @@ typedef struct tbni_space_out {
 /* Texels [0, count) of a block taken to tangent space through the
  * MikkTSpace pixel frame, as the reference computes them (corner
  * interpolation, frame, solve, tbni_normalize_fast_d, narrowing, the
- * quantiser), and redo[i] is 1 where the reference leaves that path (a
+ * quantiser); bit i of the result is set where the reference leaves that path (a
  * non-finite or singular frame, a length outside tbni_normalize_fast_d's
- * fast range), whose out is then meaningless. Whole loop steps from the
- * start; returns how many texels it did. */
+ * fast range), whose out is then meaningless. count is a multiple of
+ * TBNI_SPACE_LANES_MAX. */
 #define TBNI_SPACE_KERNELS(isa) \
-    size_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out, \
-                                        unsigned char redo[TBNI_SPACE_BLOCK]);
+    uint32_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out);
 #if defined(TBNI_SSE2)
 TBNI_SPACE_KERNELS(sse2)
 #endif
