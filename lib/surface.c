@@ -429,8 +429,13 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
         lanes.b2[i] = t->b2;
     }
     if (job->src_format == TBN_FORMAT_RGBA8 && contiguous) {
-        /* The kernel reads the low three bytes alone. */
-        memcpy(lanes.texel, src + col[0] * 4, (size_t)n * 4);
+        /* The kernel reads the low three bytes alone. A whole block's copy
+         * has a constant size, which compiles to vector moves instead of a
+         * string copy's slow start. */
+        if (n == SPACE_BLOCK)
+            memcpy(lanes.texel, src + col[0] * 4, SPACE_BLOCK * 4);
+        else
+            memcpy(lanes.texel, src + col[0] * 4, (size_t)n * 4);
     } else {
         for (i = 0; i < n; i++) {
             const unsigned char *px = src + col[i] * job->src_bytes;
@@ -462,7 +467,10 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
     if (job->dst_format == TBN_FORMAT_RGBA8 && contiguous && (redo & ((n < 32 ? 1u << n : 0u) - 1u)) == 0) {
         /* The kernels run on x86 alone, where the packed texel's low byte
          * is stored first. */
-        memcpy(dst + col[0] * 4, res.rgba8, (size_t)n * 4);
+        if (n == SPACE_BLOCK)
+            memcpy(dst + col[0] * 4, res.rgba8, SPACE_BLOCK * 4);
+        else
+            memcpy(dst + col[0] * 4, res.rgba8, (size_t)n * 4);
         return;
     }
     for (i = 0; i < n; i++) {

@@ -40,37 +40,51 @@ KFN vd k_lerp(vd w0, vd w1, vd w2, vd a, vd b, vd c)
     return D_ADD(D_ADD(D_MUL(w0, a), D_MUL(w1, b)), D_MUL(w2, c));
 }
 
-/* The direction of lanes i .. i + DL - 1 normalised, and the lanes that
- * kept to the fast path. A vector's lanes span slots first .. last: the
- * corner values start as the first slot's and each later slot's replace
- * them in the lanes at or past it, which, slots never decreasing, leaves
- * every lane its own. */
-KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz, vd *ox, vd *oy, vd *oz, vd *ok)
+/* One interpolated row component of lanes i .. i + DL - 1, rounded to
+ * float as the shader holds it: corner values j0, j1, j2 at weights w0, w1,
+ * w2. A vector's lanes span slots first .. last: the corner values start
+ * as the first slot's and each later slot's replace them in the lanes at or
+ * past it, which, slots never decreasing, leaves every lane its own. */
+KFN_LOOP vd k_row(const tbni_space_lanes *in, int first, int last, vd slot, int j0, int j1, int j2, vd w0, vd w1,
+                  vd w2)
 {
-    int first = (int)in->slot[i], last = (int)in->slot[i + DL - 1], s, j;
-    vd w1 = D_LOAD_F(in->b1 + i), w2 = D_LOAD_F(in->b2 + i);
-    vd w0 = D_SUB(D_SUB(D_SET1(1.0), w1), w2);
-    vd c[TBNI_SPACE_CORNER];
-    vd tx, ty, tz, wr, nx, ny, nz;
-    vd bx, by, bz, bnx, bny, bnz, det, scale, good, sign, c2x, c2y, c2z, c3x, c3y, c3z, x, y, z, l2, inv;
-    for (j = 0; j < TBNI_SPACE_CORNER; j++)
-        c[j] = D_SET1(in->corner[first][j]);
-    if (last != first) {
-        vd slot = D_LOAD_F(in->slot + i);
-        for (s = first + 1; s <= last; s++) {
-            vd at = D_CMPLE(D_SET1((double)s), slot);
-            for (j = 0; j < TBNI_SPACE_CORNER; j++)
-                c[j] = D_SELECT(at, D_SET1(in->corner[s][j]), c[j]);
-        }
+    vd a = D_SET1(in->corner[first][j0]), b = D_SET1(in->corner[first][j1]), c = D_SET1(in->corner[first][j2]);
+    int s;
+    for (s = first + 1; s <= last; s++) {
+        vd at = D_CMPLE(D_SET1((double)s), slot);
+        a = D_SELECT(at, D_SET1(in->corner[s][j0]), a);
+        b = D_SELECT(at, D_SET1(in->corner[s][j1]), b);
+        c = D_SELECT(at, D_SET1(in->corner[s][j2]), c);
     }
+    return D_ROUND_F(k_lerp(w0, w1, w2, a, b, c));
+}
+
+/* The solved directions of a block before normalisation, their squared
+ * lengths (1 where the lane is redone, so that the root stays finite) and
+ * the lanes kept to the fast path. The normalisation runs in a loop of its
+ * own, so that the long latencies of the roots and divisions of a block
+ * overlap instead of ending each vector's chain. */
+typedef struct k_dirs {
+    double x[TBNI_SPACE_BLOCK], y[TBNI_SPACE_BLOCK], z[TBNI_SPACE_BLOCK], l2[TBNI_SPACE_BLOCK];
+    unsigned good;
+} k_dirs;
+
+/* The direction of lanes i .. i + DL - 1 into dirs. */
+KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz, k_dirs *dirs)
+{
+    int first = (int)in->slot[i], last = (int)in->slot[i + DL - 1];
+    vd w1 = D_LOAD_F(in->b1 + i), w2 = D_LOAD_F(in->b2 + i), slot = D_LOAD_F(in->slot + i);
+    vd w0 = D_SUB(D_SUB(D_SET1(1.0), w1), w2);
+    vd tx, ty, tz, wr, nx, ny, nz;
+    vd bx, by, bz, bnx, bny, bnz, det, scale, good, sign, c2x, c2y, c2z, c3x, c3y, c3z, x, y, z, l2;
     /* The rows as the shader holds them: N and T interpolated, rounded. */
-    nx = D_ROUND_F(k_lerp(w0, w1, w2, c[0], c[3], c[6]));
-    ny = D_ROUND_F(k_lerp(w0, w1, w2, c[1], c[4], c[7]));
-    nz = D_ROUND_F(k_lerp(w0, w1, w2, c[2], c[5], c[8]));
-    tx = D_ROUND_F(k_lerp(w0, w1, w2, c[9], c[13], c[17]));
-    ty = D_ROUND_F(k_lerp(w0, w1, w2, c[10], c[14], c[18]));
-    tz = D_ROUND_F(k_lerp(w0, w1, w2, c[11], c[15], c[19]));
-    wr = D_ROUND_F(k_lerp(w0, w1, w2, c[12], c[16], c[20]));
+    nx = k_row(in, first, last, slot, 0, 3, 6, w0, w1, w2);
+    ny = k_row(in, first, last, slot, 1, 4, 7, w0, w1, w2);
+    nz = k_row(in, first, last, slot, 2, 5, 8, w0, w1, w2);
+    tx = k_row(in, first, last, slot, 9, 13, 17, w0, w1, w2);
+    ty = k_row(in, first, last, slot, 10, 14, 18, w0, w1, w2);
+    tz = k_row(in, first, last, slot, 11, 15, 19, w0, w1, w2);
+    wr = k_row(in, first, last, slot, 12, 16, 20, w0, w1, w2);
     /* N x T: the bitangent before w and rounding, and solve_direction's
      * second cofactor row, from the same rounded rows. */
     k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
@@ -96,37 +110,49 @@ KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz,
     /* tbni_normalize_fast_d's fast range. */
     l2 = k_dot(x, y, z, x, y, z);
     good = D_AND(good, D_AND(D_CMPLT(D_SET1(1e-280), l2), D_CMPLT(l2, D_SET1(1e280))));
-    inv = D_DIV(D_SET1(1.0), D_SQRT(D_SELECT(good, l2, D_SET1(1.0))));
-    *ox = D_MUL(x, inv);
-    *oy = D_MUL(y, inv);
-    *oz = D_MUL(z, inv);
-    *ok = good;
+    D_STOREU(dirs->x + i, x);
+    D_STOREU(dirs->y + i, y);
+    D_STOREU(dirs->z + i, z);
+    D_STOREU(dirs->l2 + i, D_SELECT(good, l2, D_SET1(1.0)));
+    dirs->good |= (unsigned)D_MOVEMASK(good) << i;
+}
+
+/* Lanes i .. i + DL - 1 of dirs normalised as tbni_normalize_fast_d does. */
+KFN_LOOP void k_normalize(const k_dirs *dirs, size_t i, vd *x, vd *y, vd *z)
+{
+    vd inv = D_DIV(D_SET1(1.0), D_SQRT(D_LOADU(dirs->l2 + i)));
+    *x = D_MUL(D_LOADU(dirs->x + i), inv);
+    *y = D_MUL(D_LOADU(dirs->y + i), inv);
+    *z = D_MUL(D_LOADU(dirs->z + i), inv);
 }
 
 KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out)
 {
+    k_dirs dirs;
     size_t i;
-    uint32_t redo = 0;
+    dirs.good = 0;
     for (i = 0; i + W <= count; i += W) {
-        vd xl, yl, zl, okl, xh, yh, zh, okh;
-        vf x, y, z;
-        vi px;
-        unsigned good;
         if (in->packed) {
             /* tbni_signed_from_unorm's c (2 / 255) - 1 in float. */
             vi t = I_LOADU(in->texel + i), byte = I_SET1(255);
             vf scale = F_SET1(2.0f / 255.0f), one = F_SET1(1.0f);
-            x = F_SUB(F_MUL(I_CVT(I_AND(t, byte)), scale), one);
-            y = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 8), byte)), scale), one);
-            z = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 16), byte)), scale), one);
-            k_solve(in, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &xl, &yl, &zl, &okl);
-            k_solve(in, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &xh, &yh, &zh, &okh);
+            vf x = F_SUB(F_MUL(I_CVT(I_AND(t, byte)), scale), one);
+            vf y = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 8), byte)), scale), one);
+            vf z = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 16), byte)), scale), one);
+            k_solve(in, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &dirs);
+            k_solve(in, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &dirs);
         } else {
-            k_solve(in, i, D_LOADU(in->v[0] + i), D_LOADU(in->v[1] + i), D_LOADU(in->v[2] + i), &xl, &yl, &zl,
-                    &okl);
+            k_solve(in, i, D_LOADU(in->v[0] + i), D_LOADU(in->v[1] + i), D_LOADU(in->v[2] + i), &dirs);
             k_solve(in, i + DL, D_LOADU(in->v[0] + i + DL), D_LOADU(in->v[1] + i + DL),
-                    D_LOADU(in->v[2] + i + DL), &xh, &yh, &zh, &okh);
+                    D_LOADU(in->v[2] + i + DL), &dirs);
         }
+    }
+    for (i = 0; i + W <= count; i += W) {
+        vd xl, yl, zl, xh, yh, zh;
+        vf x, y, z;
+        vi px;
+        k_normalize(&dirs, i, &xl, &yl, &zl);
+        k_normalize(&dirs, i + DL, &xh, &yh, &zh);
         /* Narrowed as the reference's (float) casts round; the green
          * factor is +-1, so its product is exact. */
         x = v_d_to_f(xl, xh);
@@ -140,10 +166,9 @@ KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, si
         px = I_OR(I_OR(v_unorm_of_unit(x, 255.0f), I_SLLI(v_unorm_of_unit(y, 255.0f), 8)),
                   I_OR(I_SLLI(v_unorm_of_unit(z, 255.0f), 16), I_SET1(-16777216))); /* alpha 255 */
         I_STOREU(out->rgba8 + i, px);
-        good = (unsigned)D_MOVEMASK(okl) | (unsigned)D_MOVEMASK(okh) << DL;
-        redo |= (uint32_t)(~good & ((1u << W) - 1u)) << i;
     }
-    return redo;
+    /* count is at most 32 = TBNI_SPACE_BLOCK bits. */
+    return ~(uint32_t)dirs.good & (uint32_t)(((uint64_t)1 << count) - 1u);
 }
 
 #undef DL
