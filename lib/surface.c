@@ -383,13 +383,19 @@ static void normalize_block(double v[][3], bool ok[], int n)
     }
 }
 
-/* A triangle's corner values as the kernels take them (TBNI_SPACE_CORNER). */
-static void kernel_corners(const tbni_corners *c, double out[TBNI_SPACE_CORNER])
+/* Triangle tri's corner values as the kernels take them
+ * (TBNI_SPACE_CORNER): tbni_surface_corners' normals and tangents alone. */
+static void kernel_corners(const tbni_surface *s, size_t tri, double out[TBNI_SPACE_CORNER])
 {
     int k;
     for (k = 0; k < 3; k++) {
-        widen(c->n[k], out + 3 * k, 3);
-        widen(c->t[k], out + 9 + 4 * k, 4);
+        size_t corner = 3 * tri + (size_t)k;
+        size_t v = tbni_corner_vertex(&s->mesh, corner);
+        float n[3], t[4];
+        tbni_load3(s->mesh.normals, s->mesh.normals_stride, v, n);
+        memcpy(t, tbni_element(s->tangents, s->tangents_stride, s->per_corner ? corner : v), sizeof t);
+        widen(n, out + 3 * k, 3);
+        widen(t, out + 9 + 4 * k, 4);
     }
 }
 
@@ -418,11 +424,7 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
         if (slot < 0 || t->triangle != slot_triangle) {
             slot_triangle = t->triangle;
             slot++;
-            if (t->triangle != *last) {
-                *last = t->triangle;
-                tbni_surface_corners(&job->surface, *last, corners);
-            }
-            kernel_corners(corners, lanes.corner[slot]);
+            kernel_corners(&job->surface, slot_triangle, lanes.corner[slot]);
         }
         lanes.slot[i] = (float)slot;
         lanes.b1[i] = t->b1;
