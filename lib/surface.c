@@ -409,9 +409,8 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
 {
     tbni_space_lanes lanes;
     tbni_space_out res;
-    uint32_t redo, nonfinite = 0;
-    int i, k, padded = n, slot = -1;
-    uint32_t slot_triangle = TBN_NO_TRIANGLE;
+    uint32_t redo, nonfinite = 0, triangles[SPACE_BLOCK];
+    int i, k, padded = n, slot = 0;
     /* The common case: a run of covered texels, whose texels are read and
      * written whole. */
     bool contiguous = n > 0 && col[n - 1] - col[0] == (size_t)(n - 1);
@@ -419,17 +418,19 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
         return;
     lanes.green = (float)job->green;
     lanes.packed = job->src_format == TBN_FORMAT_RGBA8 || job->src_format == TBN_FORMAT_RGB8;
+    /* The slots without a branch, whose outcome, a triangle's end, no
+     * predictor foresees. */
+    triangles[0] = row[col[0]].triangle;
     for (i = 0; i < n; i++) {
         const tbn_texel *t = &row[col[i]];
-        if (slot < 0 || t->triangle != slot_triangle) {
-            slot_triangle = t->triangle;
-            slot++;
-            kernel_corners(&job->surface, slot_triangle, lanes.corner[slot]);
-        }
+        slot += t->triangle != triangles[slot];
+        triangles[slot] = t->triangle;
         lanes.slot[i] = (float)slot;
         lanes.b1[i] = t->b1;
         lanes.b2[i] = t->b2;
     }
+    for (k = 0; k <= slot; k++)
+        kernel_corners(&job->surface, triangles[k], lanes.corner[k]);
     if (job->src_format == TBN_FORMAT_RGBA8 && contiguous) {
         /* The kernel reads the low three bytes alone. A whole block's copy
          * has a constant size, which compiles to vector moves instead of a
