@@ -4,13 +4,15 @@
  * surface_sse2.c, surface_avx2.c and surface_avx512.c. A double vector holds
  * W / 2 texels and a loop step two of them, W texels, so that the narrowed
  * results fill a float vector for the quantiser. Each lane repeats
- * lib/surface.c's operations in their order: the corners interpolated
- * (tbni_interpolate at w = (1 - b1 - b2, b1, b2)), the frame rows rounded
- * to float (B = w (N x T) from the rounded N, T and w), the invertibility
- * test, Cramer's rule with the determinant's sign, tbni_normalize_fast_d,
- * the narrowing to float and tbni_write_texel's RGBA8 quantiser. Lanes where
- * the reference would leave that path (a non-finite or singular frame, a
- * length out of the fast range) are marked for it to redo.
+ * lib/surface.c's operations in their order: an 8-bit texel decoded as
+ * tbni_read_texel does (other formats arrive decoded), the corners
+ * interpolated (tbni_interpolate at w = (1 - b1 - b2, b1, b2)), the frame
+ * rows rounded to float (B = w (N x T) from the rounded N, T and w), the
+ * invertibility test, Cramer's rule with the determinant's sign,
+ * tbni_normalize_fast_d, the narrowing to float and tbni_write_texel's
+ * RGBA8 quantiser. Lanes where the reference would leave that path (a
+ * non-finite or singular frame, a length out of the fast range) are marked
+ * for it to redo.
  */
 
 #define DL (W / 2)

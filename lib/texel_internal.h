@@ -173,7 +173,7 @@ _Static_assert(TBNI_SPACE_BLOCK <= 32, "a block's redo lanes are the bits of a u
 
 /* A block's texels for the MikkTSpace-frame kernels, one array entry each:
  * the barycentrics b1 and b2, the slot holding the corner values of the
- * texel's triangle (as a double; slots never decrease along a block), and
+ * texel's triangle (as a float; slots never decrease along a block), and
  * the object-space vector: with packed, an 8-bit RGB texel, red in the low
  * byte, which the kernel decodes as tbni_read_texel does; otherwise v,
  * finite. Then the slots' corner values, and the green factor the output's
@@ -197,11 +197,11 @@ typedef struct tbni_space_out {
 
 /* Texels [0, count) of a block taken to tangent space through the
  * MikkTSpace pixel frame, as the reference computes them (corner
- * interpolation, frame, solve, tbni_normalize_fast_d, narrowing, the
- * quantiser); bit i of the result is set where the reference leaves that path (a
- * non-finite or singular frame, a length outside tbni_normalize_fast_d's
- * fast range), whose out is then meaningless. count is a multiple of
- * TBNI_SPACE_LANES_MAX. */
+ * interpolation, frame, solve, tbni_normalize_fast_d, narrowing, the RGBA8
+ * quantiser); bit i of the result is set where the reference leaves that
+ * path (a non-finite or singular frame, a length outside
+ * tbni_normalize_fast_d's fast range), whose out is then meaningless.
+ * count is a multiple of TBNI_SPACE_LANES_MAX. */
 #define TBNI_SPACE_KERNELS(isa) \
     uint32_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out);
 #if defined(TBNI_SSE2)
