@@ -278,8 +278,7 @@ static bool finite_vec(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
-typedef size_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, double[3][TBNI_SPACE_BLOCK],
-                                  unsigned char[TBNI_SPACE_BLOCK]);
+typedef uint32_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, tbni_space_out *);
 
 typedef struct space_job {
     tbni_surface surface;
@@ -384,73 +383,130 @@ static void normalize_block(double v[][3], bool ok[], int n)
     }
 }
 
+/* Triangle tri's corner values as the kernels take them
+ * (TBNI_SPACE_CORNER): tbni_surface_corners' normals and tangents alone. */
+static void kernel_corners(const tbni_surface *s, size_t tri, double out[TBNI_SPACE_CORNER])
+{
+    int k;
+    for (k = 0; k < 3; k++) {
+        size_t corner = 3 * tri + (size_t)k;
+        size_t v = tbni_corner_vertex(&s->mesh, corner);
+        float n[3], t[4];
+        tbni_load3(s->mesh.normals, s->mesh.normals_stride, v, n);
+        memcpy(t, tbni_element(s->tangents, s->tangents_stride, s->per_corner ? corner : v), sizeof t);
+        widen(n, out + 3 * k, 3);
+        widen(t, out + 9 + 4 * k, 4);
+    }
+}
+
 /* One block of an object-to-tangent conversion through the MikkTSpace
- * frame on the kernel: the corners interpolated and the texels read here,
- * the frames, solves and normalisations in the kernel's lanes (the block
- * padded to whole vectors with copies of its first texel), and the texels
- * the kernel leaves, through the reference. */
-static void mikk_block(const space_job *job, const tbn_texel *row, const unsigned char *src, const size_t *col,
-                       int n, tbni_corners *corners, uint32_t *last, float out[][3])
+ * frame on the kernel, written to dst: the texels read and their triangles'
+ * corners gathered here, the rest in the kernel's lanes (the block padded
+ * to whole loop steps with copies of its last texel, which keeps the slots
+ * in order), and the texels the kernel leaves, through the reference. */
+static void mikk_block(const space_job *job, const tbn_texel *row, const unsigned char *src, unsigned char *dst,
+                       const size_t *col, int n, tbni_corners *corners, uint32_t *last)
 {
     tbni_space_lanes lanes;
-    double d[3][SPACE_BLOCK];
-    unsigned char redo[SPACE_BLOCK];
-    bool finite[SPACE_BLOCK];
-    int i, k, padded = n;
+    tbni_space_out res;
+    uint32_t redo, nonfinite = 0, triangles[SPACE_BLOCK];
+    int i, k, padded = n, slot = 0;
+    /* The common case: a run of covered texels, whose texels are read and
+     * written whole. */
+    bool contiguous = n > 0 && col[n - 1] - col[0] == (size_t)(n - 1);
+    if (n == 0)
+        return;
+    lanes.green = (float)job->green;
+    lanes.packed = job->src_format == TBN_FORMAT_RGBA8 || job->src_format == TBN_FORMAT_RGB8;
+    /* The slots without a branch, whose outcome, a triangle's end, no
+     * predictor foresees. */
+    triangles[0] = row[col[0]].triangle;
     for (i = 0; i < n; i++) {
         const tbn_texel *t = &row[col[i]];
-        double w[3], nn[3], tt[4], v[3];
-        if (t->triangle != *last) {
-            *last = t->triangle;
-            tbni_surface_corners(&job->surface, *last, corners);
-        }
-        w[1] = (double)t->b1;
-        w[2] = (double)t->b2;
-        w[0] = 1.0 - w[1] - w[2];
-        tbni_interpolate(w, corners->n[0], corners->n[1], corners->n[2], 3, nn);
-        tbni_interpolate(w, corners->t[0], corners->t[1], corners->t[2], 4, tt);
-        tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
-        finite[i] = finite_vec(v);
-        for (k = 0; k < 3; k++) {
-            lanes.n[k][i] = nn[k];
-            lanes.v[k][i] = finite[i] ? v[k] : 0.0;
-        }
-        for (k = 0; k < 4; k++)
-            lanes.t[k][i] = tt[k];
+        slot += t->triangle != triangles[slot];
+        triangles[slot] = t->triangle;
+        lanes.slot[i] = (float)slot;
+        lanes.b1[i] = t->b1;
+        lanes.b2[i] = t->b2;
     }
-    while (padded % TBNI_SPACE_LANES_MAX != 0) {
-        for (k = 0; k < 3; k++) {
-            lanes.n[k][padded] = lanes.n[k][0];
-            lanes.v[k][padded] = lanes.v[k][0];
-        }
-        for (k = 0; k < 4; k++)
-            lanes.t[k][padded] = lanes.t[k][0];
-        padded++;
-    }
-    (void)job->kernel(&lanes, (size_t)padded, d, redo);
-    for (i = 0; i < n; i++) {
-        if (!finite[i]) {
-            out[i][0] = 0.0f;
-            out[i][1] = 0.0f;
-            out[i][2] = 1.0f;
-        } else if (!redo[i]) {
-            for (k = 0; k < 3; k++)
-                out[i][k] = (float)d[k][i];
-        } else {
-            const tbn_texel *t = &row[col[i]];
-            float frame[9];
-            double bn[3], det, v[3], dir[3];
-            if (t->triangle != *last) {
-                *last = t->triangle;
-                tbni_surface_corners(&job->surface, *last, corners);
+    for (k = 0; k <= slot; k++)
+        kernel_corners(&job->surface, triangles[k], lanes.corner[k]);
+    if (job->src_format == TBN_FORMAT_RGBA8 && contiguous) {
+        /* The kernel reads the low three bytes alone. A whole block's copy
+         * has a constant size, which compiles to vector moves instead of a
+         * string copy's slow start. */
+        if (n == SPACE_BLOCK)
+            memcpy(lanes.texel, src + col[0] * 4, SPACE_BLOCK * 4);
+        else
+            memcpy(lanes.texel, src + col[0] * 4, (size_t)n * 4);
+    } else {
+        for (i = 0; i < n; i++) {
+            const unsigned char *px = src + col[i] * job->src_bytes;
+            if (lanes.packed) {
+                lanes.texel[i] = (uint32_t)px[0] | (uint32_t)px[1] << 8 | (uint32_t)px[2] << 16;
+            } else {
+                double v[3];
+                tbni_read_texel(px, job->src_format, v);
+                if (!finite_vec(v)) {
+                    nonfinite |= 1u << i;
+                    v[0] = v[1] = v[2] = 0.0;
+                }
+                for (k = 0; k < 3; k++)
+                    lanes.v[k][i] = v[k];
             }
-            (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
-            for (k = 0; k < 3; k++)
-                v[k] = lanes.v[k][i]; /* the texel as read above: finite here */
-            solve_direction(frame, bn, det, v, dir);
-            narrow_or_z(dir, out[i]);
         }
-        out[i][1] *= (float)job->green;
+    }
+    for (; padded % TBNI_SPACE_LANES_MAX != 0; padded++) {
+        lanes.slot[padded] = lanes.slot[n - 1];
+        lanes.b1[padded] = lanes.b1[n - 1];
+        lanes.b2[padded] = lanes.b2[n - 1];
+        if (lanes.packed)
+            lanes.texel[padded] = lanes.texel[n - 1];
+        else
+            for (k = 0; k < 3; k++)
+                lanes.v[k][padded] = lanes.v[k][n - 1];
+    }
+    redo = job->kernel(&lanes, (size_t)padded, &res) | nonfinite;
+    if (job->dst_format == TBN_FORMAT_RGBA8 && contiguous && (redo & ((n < 32 ? 1u << n : 0u) - 1u)) == 0) {
+        /* The kernels run on x86 alone, where the packed texel's low byte
+         * is stored first. */
+        if (n == SPACE_BLOCK)
+            memcpy(dst + col[0] * 4, res.rgba8, SPACE_BLOCK * 4);
+        else
+            memcpy(dst + col[0] * 4, res.rgba8, (size_t)n * 4);
+        return;
+    }
+    for (i = 0; i < n; i++) {
+        unsigned char *px = dst + col[i] * job->dst_bytes;
+        float out[3];
+        if (!((redo >> i) & 1)) {
+            if (job->dst_format == TBN_FORMAT_RGBA8) {
+                memcpy(px, &res.rgba8[i], 4);
+                continue;
+            }
+            for (k = 0; k < 3; k++)
+                out[k] = res.f[k][i];
+        } else {
+            if ((nonfinite >> i) & 1) {
+                out[0] = 0.0f;
+                out[1] = 0.0f;
+                out[2] = 1.0f;
+            } else {
+                const tbn_texel *t = &row[col[i]];
+                float frame[9];
+                double bn[3], det, v[3], dir[3];
+                if (t->triangle != *last) {
+                    *last = t->triangle;
+                    tbni_surface_corners(&job->surface, *last, corners);
+                }
+                (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
+                tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v); /* finite here */
+                solve_direction(frame, bn, det, v, dir);
+                narrow_or_z(dir, out);
+            }
+            out[1] *= (float)job->green;
+        }
+        tbni_write_texel(px, job->dst_format, out);
     }
 }
 
@@ -474,9 +530,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                 if (row[c].triangle != TBN_NO_TRIANGLE)
                     col[n++] = c;
             if (to_tangent && job->kernel) {
-                mikk_block(job, row, src, col, n, &corners, &last, out);
-                for (i = 0; i < n; i++)
-                    tbni_write_texel(dst + col[i] * job->dst_bytes, job->dst_format, out[i]);
+                mikk_block(job, row, src, dst, col, n, &corners, &last);
                 continue;
             }
             for (i = 0; i < n; i++) {
@@ -545,8 +599,10 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
 static space_kernel_fn space_kernel_at(tbni_level level)
 {
     switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX512)
+    case TBNI_LEVEL_AVX512: return tbni_space_mikk_kernel_avx512;
+#endif
 #if defined(TBNI_AVX2)
-    case TBNI_LEVEL_AVX512:
     case TBNI_LEVEL_AVX2: return tbni_space_mikk_kernel_avx2;
 #endif
 #if defined(TBNI_SSE2)
