@@ -155,8 +155,6 @@ typedef __m512d vd;
 #define D_MUL _mm512_mul_pd
 #define D_DIV _mm512_div_pd
 #define D_SQRT _mm512_sqrt_pd
-#define D_MAX _mm512_max_pd
-#define D_MIN _mm512_min_pd
 /* AVX-512F's bitwise operations are on integers (the pd forms are DQ's). */
 #define D_AND(a, b) CAST_ID(_mm512_and_si512(CAST_DI(a), CAST_DI(b)))
 #define D_OR(a, b) CAST_ID(_mm512_or_si512(CAST_DI(a), CAST_DI(b)))
@@ -164,7 +162,6 @@ typedef __m512d vd;
 #define V_MASK_TO_D(m) CAST_ID(_mm512_maskz_mov_epi64((m), _mm512_set1_epi64(-1)))
 #define D_CMPLE(a, b) V_MASK_TO_D(_mm512_cmp_pd_mask((a), (b), _CMP_LE_OQ))
 #define D_CMPLT(a, b) V_MASK_TO_D(_mm512_cmp_pd_mask((a), (b), _CMP_LT_OQ))
-#define D_CMPGE(a, b) V_MASK_TO_D(_mm512_cmp_pd_mask((a), (b), _CMP_GE_OQ))
 #define D_SELECT(mask, a, b) CAST_ID(_mm512_ternarylogic_epi64(CAST_DI(mask), CAST_DI(a), CAST_DI(b), 0xca))
 #define D_MOVEMASK(v) ((int)_mm512_cmplt_epi64_mask(CAST_DI(v), _mm512_setzero_si512()))
 #define F_TO_D_LO(v) _mm512_cvtps_pd(_mm512_castps512_ps256(v))
@@ -175,11 +172,6 @@ KFN vf v_d_to_f(vd lo, vd hi)
 {
     __m512d l = _mm512_castps_pd(_mm512_castps256_ps512(_mm512_cvtpd_ps(lo)));
     return _mm512_castpd_ps(_mm512_insertf64x4(l, _mm256_castps_pd(_mm512_cvtpd_ps(hi)), 1));
-}
-
-KFN vi v_d_cvtt_i(vd lo, vd hi)
-{
-    return _mm512_inserti64x4(_mm512_castsi256_si512(_mm512_cvttpd_epi32(lo)), _mm512_cvttpd_epi32(hi), 1);
 }
 
 /* ---- End of the doubles ---- */
