@@ -206,6 +206,18 @@ KFN vi k_quantise(vf half_v, vf max)
     return F_CVTT(F_ADD(scaled, F_SET1(TBNI_HEIGHT_HALF_BELOW)));
 }
 
+/* The 8-bit texels of half normals: RGBA8 (alpha 255) as one 32-bit lane
+ * each, or RG8 in the low 16 bits of each lane for v_store_low16. Always
+ * inlined with a constant format. */
+KFN_LOOP vi k_texels8(tbn_format format, vf x, vf y, vf z)
+{
+    vf max8 = F_SET1(255.0f);
+    vi rg = I_OR(k_quantise(x, max8), I_SLLI(k_quantise(y, max8), 8));
+    if (format != TBN_FORMAT_RGBA8)
+        return rg;
+    return I_OR(rg, I_OR(I_SLLI(k_quantise(z, max8), 16), I_SET1(-16777216))); /* alpha 0xFF000000 */
+}
+
 /* Whole-vector stores of the encoders, non-temporal when allowed and aligned. */
 #define STORE_OUT(p, v) do { \
         if (nt) \
@@ -222,22 +234,16 @@ static KATTR size_t k_encode(tbn_format format, const float *sx, const float *sy
     vf max8 = F_SET1(255.0f), max16 = F_SET1(65535.0f);
     vf x, y, z;
     switch (format) {
-    case TBN_FORMAT_RGBA8: {
-        vi alpha = I_SET1(-16777216); /* 0xFF000000 */
+    case TBN_FORMAT_RGBA8:
         for (; i + W <= n; i += W) {
-            vi r, g, b;
             k_half_normalise(sx + i, sy + i, &x, &y, &z);
-            r = k_quantise(x, max8);
-            g = k_quantise(y, max8);
-            b = k_quantise(z, max8);
-            STORE_OUT(out + 4 * i, I_OR(I_OR(r, I_SLLI(g, 8)), I_OR(I_SLLI(b, 16), alpha)));
+            STORE_OUT(out + 4 * i, k_texels8(format, x, y, z));
         }
         break;
-    }
     case TBN_FORMAT_RG8:
         for (; i + W <= n; i += W) {
             k_half_normalise(sx + i, sy + i, &x, &y, &z);
-            v_store_low16(out + 2 * i, I_OR(k_quantise(x, max8), I_SLLI(k_quantise(y, max8), 8)));
+            v_store_low16(out + 2 * i, k_texels8(format, x, y, z));
         }
         break;
     case TBN_FORMAT_RG16:
@@ -297,59 +303,65 @@ static KATTR size_t k_encode(tbn_format format, const float *sx, const float *sy
 
 #undef STORE_OUT
 
-/* A whole strip row in one pass for the hottest outputs, RGBA8 and RG8, and
- * the three-row filters: the new bottom row's d and s (stored into its slot
- * for the rows below, and used from registers here: a wide store does not
- * forward to the load that would read it back), the slopes from the window,
- * the normal and its codes. Exactly the stages' expressions.
- *
- * The vectors sit where their stores are aligned (first column `head`), so
- * that streamed stores can be used and no store splits a cache line: an
- * output allocated by malloc, 16-byte aligned, otherwise ran 1.8 times
- * slower at 4096^2. One vector at column 0 and one ending at n, stored
- * unaligned, cover the columns before and after them (the overlaps are
- * written twice with the same values), so for n >= W there is no scalar
- * tail.
- *
- * A vector's chain from its loads through the square root and the division
- * to its codes is some 75 cycles long, and the processor holds the waiting
- * operations of only a few vectors, so the loop is software-pipelined: the
- * iteration that filters one vector also takes the square root for the one
- * before, divides for the one before that and encodes the one before that
- * (19.5 -> 15 cycles a vector of 16 texels, measured on the kernel alone). */
-/* One vector at column i outside the aligned run, its texels [lo, hi) of
- * the vector's W stored: the others belong to lines the run streams to, and
- * an ordinary store into a line being streamed costs a round trip to memory
- * (at 4096^2 with a misaligned output, 1.8 times the whole conversion). */
-KFN_LOOP void k_fused_vector(tbn_filter filter, tbn_format format, const float *p, const float *d0,
-                             const float *d1, const float *s0, const float *s1, float *d2, float *s2, size_t i,
-                             size_t lo, size_t hi, vf vkx, vf vky, int clamp, unsigned char *out)
+/* The fused kernel's first step for the vector at column i: the new bottom
+ * row's d and s, stored into its slot for the rows below and used from
+ * registers here (a wide store does not forward to the load that would read
+ * it back), and the slopes from the window. */
+KFN_LOOP void k_fused_slopes(tbn_filter filter, const float *p, const float *d0, const float *d1,
+                             const float *s0, const float *s1, float *d2, float *s2, size_t i, vf vkx, vf vky,
+                             int clamp, vf *a, vf *b)
 {
-    vf dv, sv, a, b, x, y, z, max8 = F_SET1(255.0f), zero = F_ZERO();
-    vi r, g;
-    unsigned char codes[4 * W];
-    size_t bytes = format == TBN_FORMAT_RGBA8 ? 4 : 2;
+    vf dv, sv, zero = F_ZERO();
     k_rowprep_at(filter, p, (ptrdiff_t)i, &dv, &sv);
     F_STOREU(d2 + i, dv);
     F_STOREU(s2 + i, sv);
     k_scale_slopes(k_smoothing(filter, zero, F_LOADU(d0 + i), F_LOADU(d1 + i), dv, zero),
-                   k_derivative(filter, zero, F_LOADU(s0 + i), F_LOADU(s1 + i), sv, zero), vkx, vky, clamp, &a, &b);
-    k_half_normalise_v(a, b, &x, &y, &z);
-    r = k_quantise(x, max8);
-    g = I_SLLI(k_quantise(y, max8), 8);
-    if (format == TBN_FORMAT_RGBA8)
-        I_STOREU(codes, I_OR(I_OR(r, g), I_OR(I_SLLI(k_quantise(z, max8), 16), I_SET1(-16777216))));
-    else
-        v_store_low16(codes, I_OR(r, g));
-    memcpy(out + bytes * (i + lo), codes + bytes * lo, bytes * (hi - lo));
+                   k_derivative(filter, zero, F_LOADU(s0 + i), F_LOADU(s1 + i), sv, zero), vkx, vky, clamp, a, b);
 }
 
+/* One vector at column i outside the aligned run, of whose W texels only
+ * [lo, hi) are stored: the others belong to lines the run streams to, and
+ * an ordinary store into a line being streamed costs a round trip to memory
+ * (a 4096^2 map with a 16-byte-aligned output took 0.70 ns a texel that way,
+ * 0.47 with these partial stores). */
+KFN_LOOP void k_fused_edge(tbn_filter filter, tbn_format format, const float *p, const float *d0,
+                           const float *d1, const float *s0, const float *s1, float *d2, float *s2, size_t i,
+                           size_t lo, size_t hi, vf vkx, vf vky, int clamp, unsigned char *out)
+{
+    vf a, b, x, y, z;
+    unsigned char texels[4 * W];
+    size_t bytes = format == TBN_FORMAT_RGBA8 ? 4 : 2;
+    k_fused_slopes(filter, p, d0, d1, s0, s1, d2, s2, i, vkx, vky, clamp, &a, &b);
+    k_half_normalise_v(a, b, &x, &y, &z);
+    if (format == TBN_FORMAT_RGBA8)
+        I_STOREU(texels, k_texels8(format, x, y, z));
+    else
+        v_store_low16(texels, k_texels8(format, x, y, z));
+    memcpy(out + bytes * (i + lo), texels + bytes * lo, bytes * (hi - lo));
+}
+
+/* A whole strip row in one pass for the hottest outputs, RGBA8 and RG8, and
+ * the three-row filters: k_fused_slopes, the normal and its texels. Exactly
+ * the stages' expressions.
+ *
+ * The run of vectors starts at column `head`, the first whose store is
+ * aligned, so that streamed stores can be used and no store splits a cache
+ * line: a 4096^2 map with a 16-byte-aligned output (what malloc gives) took
+ * 0.57-0.68 ns a texel with unaligned stores, against 0.38 aligned. The
+ * columns before and after the run come from one vector at column 0 and
+ * one ending at n (k_fused_edge), so for n >= W there is no scalar tail.
+ *
+ * A vector's chain from its loads through the square root and the division
+ * to its texels is some 75 cycles long, and the processor holds the waiting
+ * operations of only a few vectors, so the loop is software-pipelined: the
+ * iteration that filters one vector also takes the square root for the one
+ * before, divides for the one before that and encodes the one before that
+ * (19.5 -> 15 cycles a vector of 16 texels, measured on the kernel alone). */
 KFN_LOOP void k_fused_loop(tbn_filter filter, tbn_format format, const float *p, float *const *d_slots,
                            float *const *s_slots, size_t n, size_t head, float kx, float ky, int clamp, int nt,
                            unsigned char *out)
 {
-    vf vkx = F_SET1(kx), vky = F_SET1(ky), max8 = F_SET1(255.0f), zero = F_ZERO(), one = F_SET1(1.0f);
-    vi alpha = I_SET1(-16777216); /* 0xFF000000 */
+    vf vkx = F_SET1(kx), vky = F_SET1(ky), zero = F_ZERO(), one = F_SET1(1.0f);
     /* Local copies, which the vector stores cannot be taken to change. */
     const float *d0 = d_slots[0], *d1 = d_slots[1], *s0 = s_slots[0], *s1 = s_slots[1];
     float *d2 = d_slots[2], *s2 = s_slots[2];
@@ -357,24 +369,23 @@ KFN_LOOP void k_fused_loop(tbn_filter filter, tbn_format format, const float *p,
     /* The slopes of the vectors in the later stages, and what each stage
      * hands to the next: the squared length + 1, its root, its reciprocal. */
     vf a1 = zero, b1 = zero, l1 = one, a2 = zero, b2 = zero, root2 = one, a3 = zero, b3 = zero, inv3 = one;
+    /* FOR_FILTER instantiates the 5x5 filter too, which k_fused never
+     * passes here: its slots are not these. */
     if (filter == TBN_FILTER_SOBEL5)
         return;
     if (head > 0)
-        k_fused_vector(filter, format, p, d0, d1, s0, s1, d2, s2, 0, 0, head, vkx, vky, clamp, out);
+        k_fused_edge(filter, format, p, d0, d1, s0, s1, d2, s2, 0, 0, head, vkx, vky, clamp, out);
     for (v = 0; v < vectors + 3; v++) {
         if (v >= 3) {
             size_t i = head + (v - 3) * W;
             vf half_inv = F_MUL(F_SET1(0.5f), inv3);
-            vi r = k_quantise(F_MUL(a3, half_inv), max8), g = I_SLLI(k_quantise(F_MUL(b3, half_inv), max8), 8);
-            if (format == TBN_FORMAT_RGBA8) {
-                vi px = I_OR(I_OR(r, g), I_OR(I_SLLI(k_quantise(half_inv, max8), 16), alpha));
-                if (nt)
-                    I_STREAM(out + 4 * i, px);
-                else
-                    I_STOREU(out + 4 * i, px);
-            } else {
-                v_store_low16(out + 2 * i, I_OR(r, g));
-            }
+            vi texels = k_texels8(format, F_MUL(a3, half_inv), F_MUL(b3, half_inv), half_inv);
+            if (format != TBN_FORMAT_RGBA8)
+                v_store_low16(out + 2 * i, texels);
+            else if (nt)
+                I_STREAM(out + 4 * i, texels);
+            else
+                I_STOREU(out + 4 * i, texels);
         }
         a3 = a2;
         b3 = b2;
@@ -383,20 +394,13 @@ KFN_LOOP void k_fused_loop(tbn_filter filter, tbn_format format, const float *p,
         b2 = b1;
         root2 = F_SQRT(l1);
         if (v < vectors) {
-            size_t i = head + v * W;
-            vf dv, sv;
-            k_rowprep_at(filter, p, (ptrdiff_t)i, &dv, &sv);
-            F_STOREU(d2 + i, dv);
-            F_STOREU(s2 + i, sv);
-            k_scale_slopes(k_smoothing(filter, zero, F_LOADU(d0 + i), F_LOADU(d1 + i), dv, zero),
-                           k_derivative(filter, zero, F_LOADU(s0 + i), F_LOADU(s1 + i), sv, zero), vkx, vky, clamp,
-                           &a1, &b1);
+            k_fused_slopes(filter, p, d0, d1, s0, s1, d2, s2, head + v * W, vkx, vky, clamp, &a1, &b1);
             l1 = F_ADD(F_ADD(F_MUL(a1, a1), F_MUL(b1, b1)), one);
         }
     }
     if (head + vectors * W < n)
-        k_fused_vector(filter, format, p, d0, d1, s0, s1, d2, s2, n - W, W - (n - head - vectors * W), W, vkx, vky,
-                       clamp, out);
+        k_fused_edge(filter, format, p, d0, d1, s0, s1, d2, s2, n - W, W - (n - head - vectors * W), W, vkx, vky,
+                     clamp, out);
 }
 
 static KATTR int k_fused(tbn_filter filter, tbn_format format, const float *p, float *const *d,
