@@ -52,6 +52,13 @@ static inline void widen(const float *v, double *out, int n)
         out[k] = (double)v[k];
 }
 
+/* The normal and the tangent (xyz, w) of a corner, which is at vertex v. */
+static void corner_frame(const tbni_surface *s, size_t corner, size_t v, float n[3], float t[4])
+{
+    tbni_load3(s->mesh.normals, s->mesh.normals_stride, v, n);
+    memcpy(t, tbni_element(s->tangents, s->tangents_stride, s->per_corner ? corner : v), 4 * sizeof(float));
+}
+
 void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
 {
     int k;
@@ -62,9 +69,7 @@ void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
         double n[3], t[3], b[3];
         if (c->has_positions)
             tbni_load3(s->mesh.positions, s->mesh.positions_stride, v, c->p[k]);
-        tbni_load3(s->mesh.normals, s->mesh.normals_stride, v, c->n[k]);
-        memcpy(c->t[k], tbni_element(s->tangents, s->tangents_stride, s->per_corner ? corner : v),
-               4 * sizeof(float));
+        corner_frame(s, corner, v, c->n[k], c->t[k]);
         /* Only that frame reads the corners' bitangents. */
         if (s->pixel_frame != TBN_PIXEL_VERTEX_BITANGENT)
             continue;
@@ -390,10 +395,8 @@ static void kernel_corners(const tbni_surface *s, size_t tri, double out[TBNI_SP
     int k;
     for (k = 0; k < 3; k++) {
         size_t corner = 3 * tri + (size_t)k;
-        size_t v = tbni_corner_vertex(&s->mesh, corner);
         float n[3], t[4];
-        tbni_load3(s->mesh.normals, s->mesh.normals_stride, v, n);
-        memcpy(t, tbni_element(s->tangents, s->tangents_stride, s->per_corner ? corner : v), sizeof t);
+        corner_frame(s, corner, tbni_corner_vertex(&s->mesh, corner), n, t);
         widen(n, out + 3 * k, 3);
         widen(t, out + 9 + 4 * k, 4);
     }
