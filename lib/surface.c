@@ -311,12 +311,11 @@ tbn_status tbni_texel_rows_check(const tbn_texel *texels, uint32_t width, uint32
     return TBN_OK;
 }
 
-static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, const tbn_image *src,
+static tbn_status prepare(tbni_level level, const tbn_surface *surface, const tbn_texel *texels, const tbn_image *src,
                           bool src_is_object, tbn_green green, const tbn_image *dst, uint32_t row_begin,
                           uint32_t row_end, space_job *job)
 {
     tbn_status status;
-    size_t r, c;
     if (!surface || !texels || !src || !dst)
         return TBN_E_NULL;
     status = tbni_surface_check(surface, 0, true, &job->surface);
@@ -339,14 +338,9 @@ static tbn_status prepare(const tbn_surface *surface, const tbn_texel *texels, c
         return TBN_E_RANGE;
     if (tbni_texel_rows_check(texels, src->width, src->height, row_begin, row_end) != TBN_OK)
         return TBN_E_RANGE;
-    for (r = row_begin; r < row_end; r++)
-        for (c = 0; c < src->width; c++) {
-            const tbn_texel *t = &texels[r * src->width + c];
-            if (t->triangle == TBN_NO_TRIANGLE)
-                continue;
-            if ((size_t)t->triangle >= job->surface.mesh.triangle_count || !isfinite(t->b1) || !isfinite(t->b2))
-                return TBN_E_RANGE;
-        }
+    if (!tbni_texels_valid_at(level, texels + (size_t)row_begin * src->width,
+                              (size_t)(row_end - row_begin) * src->width, job->surface.mesh.triangle_count))
+        return TBN_E_RANGE;
     job->texels = texels;
     job->src = (const unsigned char *)src->pixels;
     job->dst = (unsigned char *)dst->pixels;
@@ -620,7 +614,7 @@ tbn_status tbni_space_map_at(tbni_level level, bool to_tangent, const tbn_surfac
                              uint32_t row_begin, uint32_t row_end)
 {
     space_job job;
-    tbn_status status = prepare(surface, texels, src, to_tangent, green, dst, row_begin, row_end, &job);
+    tbn_status status = prepare(level, surface, texels, src, to_tangent, green, dst, row_begin, row_end, &job);
     if (status != TBN_OK)
         return status;
     job.kernel = to_tangent && job.surface.pixel_frame == TBN_PIXEL_MIKK ? space_kernel_at(level) : NULL;

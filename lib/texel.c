@@ -272,6 +272,32 @@ static void raster_clipped(raster *r, const double xs[3], const double ys[3], co
     }
 }
 
+bool tbni_texels_valid_at(tbni_level level, const tbn_texel *texels, size_t count, size_t triangle_count)
+{
+    /* A count of 2^32 or more triangles leaves every index valid. */
+    uint32_t limit = triangle_count < UINT32_MAX ? (uint32_t)triangle_count : UINT32_MAX;
+    bool bad = false;
+    size_t i = 0;
+    switch (tbni_level_have(level)) {
+#if defined(TBNI_AVX2)
+    case TBNI_LEVEL_AVX512:
+    case TBNI_LEVEL_AVX2: i = tbni_texels_check_avx2(texels, count, limit, &bad); break;
+#endif
+#if defined(TBNI_SSE2)
+    case TBNI_LEVEL_SSE2: i = tbni_texels_check_sse2(texels, count, limit, &bad); break;
+#endif
+    default: break;
+    }
+    if (bad)
+        return false;
+    for (; i < count; i++) {
+        const tbn_texel *t = &texels[i];
+        if (t->triangle != TBN_NO_TRIANGLE && (t->triangle >= limit || !isfinite(t->b1) || !isfinite(t->b2)))
+            return false;
+    }
+    return true;
+}
+
 tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t width, uint32_t height,
                              uint32_t row_begin, uint32_t row_end, tbn_texel *texels)
 {

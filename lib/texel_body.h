@@ -6,6 +6,9 @@
  * them for TEXEL_ALL) and which are still empty get tri and b1, b2 rounded to
  * float.
  *
+ * It also holds the check of a map's texels (k_texels_check), which reads
+ * W texels, 3 W words, a step.
+ *
  * A block is W / 2 texels, one double lane each, and repeats tbni_texel_put's
  * operations in its order, so it gives the reference's bits. The last block
  * of a row's span may reach past the map's edge; it is then moved back to end
@@ -59,6 +62,44 @@ KFN_EXPORT void KNAME(tbni_texel_rows)(tbni_texel_tri *tri)
             k_texel_block(out + start, D_ADD(D_SET1((double)start), iota), b1_r, b2_r, b1_c, b2_c, t.tri, lanes);
         }
     }
+}
+
+/* The lanes of v that are all ones, as bits. */
+KFN uint64_t k_lane_bits(vi v)
+{
+    return (uint64_t)(uint32_t)F_MOVEMASK(CAST_IF(v));
+}
+
+/* tbni_texels_valid_at's test over whole steps of W texels, on the words
+ * of the texels (a triangle, then two weights) as they lie in memory: each
+ * test gives a bit per word, 3 W bits a step, and the weights' bits are
+ * moved onto their texel's triangle word (one and two places down) to meet
+ * its coverage. A triangle t is at or past limit exactly when t + 1,
+ * wrapping, exceeds limit unsigned (TBN_NO_TRIANGLE wraps to 0); a weight is
+ * not finite exactly when its exponent bits are all ones. Returns the
+ * texels looked at and sets *bad when one of them fails. */
+KFN_EXPORT size_t KNAME(tbni_texels_check)(const tbn_texel *texels, size_t count, uint32_t limit, bool *bad)
+{
+    const vi one = I_SET1(1), sign = I_SET1(INT32_MIN), above = I_SET1((int32_t)(limit ^ 0x80000000u));
+    const vi exponent = I_SET1(0x7f800000), none = I_SET1(-1);
+    uint64_t triangle_words = 0, found = 0;
+    size_t i;
+    int k;
+    for (k = 0; k < W; k++)
+        triangle_words |= (uint64_t)1 << (3 * k);
+    for (i = 0; i + W <= count; i += W) {
+        const unsigned char *p = (const unsigned char *)(texels + i);
+        uint64_t past = 0, uncovered = 0, nonfinite = 0;
+        for (k = 0; k < 3; k++) {
+            vi v = I_LOADU(p + (size_t)k * W * sizeof(uint32_t));
+            past |= k_lane_bits(I_CMPGT(I_XOR(I_ADD(v, one), sign), above)) << (k * W);
+            uncovered |= k_lane_bits(I_CMPEQ(v, none)) << (k * W);
+            nonfinite |= k_lane_bits(I_CMPEQ(I_AND(v, exponent), exponent)) << (k * W);
+        }
+        found |= (past | ((nonfinite >> 1 | nonfinite >> 2) & ~uncovered)) & triangle_words;
+    }
+    *bad = found != 0;
+    return i;
 }
 
 #undef TEXEL_BLOCK

@@ -144,7 +144,9 @@ static inline void tbni_texel_put(tbn_texel *out, int64_t col, double b1_row, do
 /* Every row of t, from t->r0 to t->r1, each texel as tbni_texel_put writes
  * it: whole blocks of W / 2 texels, the texels of a block outside the row's
  * span or already covered left as they are. */
-#define TBNI_TEXEL_KERNELS(isa) void tbni_texel_rows_##isa(tbni_texel_tri *t);
+#define TBNI_TEXEL_KERNELS(isa) \
+    void tbni_texel_rows_##isa(tbni_texel_tri *t); \
+    size_t tbni_texels_check_##isa(const tbn_texel *texels, size_t count, uint32_t limit, bool *bad);
 #if defined(TBNI_SSE2)
 TBNI_TEXEL_KERNELS(sse2)
 #endif
@@ -152,6 +154,12 @@ TBNI_TEXEL_KERNELS(sse2)
 TBNI_TEXEL_KERNELS(avx2)
 #endif
 #undef TBNI_TEXEL_KERNELS
+
+/* Whether each of texels[0, count) is uncovered or names a triangle below
+ * triangle_count with finite weights, on the kernels of the highest level
+ * at most `level`: the check every function taking a texel map makes
+ * before it writes anything. */
+bool tbni_texels_valid_at(tbni_level level, const tbn_texel *texels, size_t count, size_t triangle_count);
 
 /* tbn_texel_map on the kernels of the highest level at most `level`. */
 tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t width, uint32_t height,

@@ -662,6 +662,64 @@ START_TEST(kernels_match_scalar)
 }
 END_TEST
 
+/* The check of a texel map's entries, at every level this build and CPU
+ * have, against what each planted entry is: counts around every vector
+ * width, each entry kind at each position. */
+START_TEST(texel_checks_at_every_level)
+{
+    enum { MAX = 70, KINDS = 11 };
+    static const size_t triangles = 1000;
+    tbn_texel t[MAX];
+    uint64_t rng = 77;
+    size_t count, at, i;
+    int kind, level;
+    for (count = 1; count <= MAX; count++)
+        for (kind = 0; kind < KINDS; kind++)
+            for (at = 0; at < count; at++) {
+                bool valid = true;
+                size_t limit = triangles;
+                for (i = 0; i < count; i++) {
+                    /* The background: covered texels, and uncovered ones
+                     * whose weights are anything. */
+                    uint64_t r = test_rand_next(&rng);
+                    t[i].triangle = r % 5 == 0 ? TBN_NO_TRIANGLE : (uint32_t)(r % triangles);
+                    t[i].b1 = t[i].triangle == TBN_NO_TRIANGLE && r % 3 == 0 ? NAN : 0.25f;
+                    t[i].b2 = t[i].triangle == TBN_NO_TRIANGLE && r % 7 == 0 ? -INFINITY : 0.5f;
+                }
+                /* Each kind plants a covered texel with finite weights
+                 * but for what it changes. */
+                t[at].b1 = 0.125f;
+                t[at].b2 = 0.75f;
+                switch (kind) {
+                case 0: t[at].triangle = (uint32_t)triangles; valid = false; break;
+                case 1: t[at].triangle = UINT32_MAX - 1u; valid = false; break;
+                case 2: t[at].triangle = 3; t[at].b1 = NAN; valid = false; break;
+                case 3: t[at].triangle = 3; t[at].b2 = INFINITY; valid = false; break;
+                case 4: t[at].triangle = 3; t[at].b1 = -INFINITY; valid = false; break;
+                case 5: t[at].triangle = 3; t[at].b2 = FLT_MAX; t[at].b1 = -FLT_MAX; break;
+                case 6: t[at].triangle = TBN_NO_TRIANGLE; t[at].b1 = NAN; t[at].b2 = INFINITY; break;
+                case 7: t[at].triangle = (uint32_t)triangles - 1u; break;
+                case 8: t[at].triangle = 0; t[at].b1 = FLT_TRUE_MIN; t[at].b2 = -0.0f; break;
+                case 9: t[at].triangle = 0; t[at].b2 = NAN; limit = 0; valid = false; break;
+                default: /* Past 2^32 - 1 triangles, every index is below the count. */
+                    t[at].triangle = UINT32_MAX - 1u;
+                    limit = SIZE_MAX;
+                    break;
+                }
+                if (limit == 0)
+                    for (i = 0; i < count; i++)
+                        t[i].triangle = i == at ? 0 : TBN_NO_TRIANGLE;
+                for (level = TBNI_LEVEL_SCALAR; level <= TBNI_LEVEL_BEST; level++) {
+                    if (level != TBNI_LEVEL_BEST && (int)tbni_level_have((tbni_level)level) != level)
+                        continue;
+                    ck_assert_msg(tbni_texels_valid_at((tbni_level)level, t, count, limit) == valid,
+                                  "count %zu, kind %d at %zu, level %s", count, kind, at,
+                                  tbni_level_name(tbni_level_have((tbni_level)level)));
+                }
+            }
+}
+END_TEST
+
 START_TEST(texel_map_validation)
 {
     test_mesh m;
@@ -1818,6 +1876,7 @@ static Suite *texel_suite(void)
     tcase_add_test(core, greens_and_formats);
     tcase_add_test(limits, degenerate_and_non_finite_cover_nothing);
     tcase_add_test(limits, texel_map_validation);
+    tcase_add_test(limits, texel_checks_at_every_level);
     tcase_add_test(limits, dilate_is_linear);
     tcase_add_test(limits, dilate_validation);
     tcase_add_test(limits, surface_point_fallbacks_and_validation);
