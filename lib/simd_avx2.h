@@ -84,6 +84,9 @@ typedef __m256d vd;
 #define D_ADD _mm256_add_pd
 #define D_SUB _mm256_sub_pd
 #define D_MUL _mm256_mul_pd
+/* For exact products only, as in lib/simd_sse2.h. */
+#define D_MULADD(a, b, c) _mm256_fmadd_pd((a), (b), (c))
+#define D_MULSUB(a, b, c) _mm256_fmsub_pd((a), (b), (c))
 #define D_DIV _mm256_div_pd
 #define D_SQRT _mm256_sqrt_pd
 #define D_MAX _mm256_max_pd

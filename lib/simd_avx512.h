@@ -153,6 +153,9 @@ typedef __m512d vd;
 #define D_ADD _mm512_add_pd
 #define D_SUB _mm512_sub_pd
 #define D_MUL _mm512_mul_pd
+/* For exact products only, as in lib/simd_sse2.h. */
+#define D_MULADD(a, b, c) _mm512_fmadd_pd((a), (b), (c))
+#define D_MULSUB(a, b, c) _mm512_fmsub_pd((a), (b), (c))
 #define D_DIV _mm512_div_pd
 #define D_SQRT _mm512_sqrt_pd
 /* AVX-512F's bitwise operations are on integers (the pd forms are DQ's). */

@@ -87,6 +87,11 @@ typedef __m128d vd;  /* W / 2 doubles */
 #define D_ADD _mm_add_pd
 #define D_SUB _mm_sub_pd
 #define D_MUL _mm_mul_pd
+/* a b + c and a b - c for a product a b that double holds exactly, as it
+ * holds any two floats' product: rounded once, so fusing it (as the FMA
+ * ISAs do) or not (here) gives the same bits. */
+#define D_MULADD(a, b, c) _mm_add_pd(_mm_mul_pd((a), (b)), (c))
+#define D_MULSUB(a, b, c) _mm_sub_pd(_mm_mul_pd((a), (b)), (c))
 #define D_DIV _mm_div_pd
 #define D_SQRT _mm_sqrt_pd
 #define D_MAX _mm_max_pd

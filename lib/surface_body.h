@@ -23,12 +23,21 @@ KFN vd k_dot(vd ax, vd ay, vd az, vd bx, vd by, vd bz)
     return D_ADD(D_ADD(D_MUL(ax, bx), D_MUL(ay, by)), D_MUL(az, bz));
 }
 
-/* The x, y and z of a x b. */
+/* k_dot of vectors whose components are float values, whose products are
+ * exact: the sums take the products in multiply-adds, with the same bits. */
+KFN vd k_dot_floats(vd ax, vd ay, vd az, vd bx, vd by, vd bz)
+{
+    return D_MULADD(az, bz, D_MULADD(ay, by, D_MUL(ax, bx)));
+}
+
+/* The x, y and z of a x b, for components that are float values (the
+ * frame's rows): each product is exact, so the difference of two is taken
+ * in one multiply-subtract with the same bits. */
 KFN void k_cross(vd ax, vd ay, vd az, vd bx, vd by, vd bz, vd *x, vd *y, vd *z)
 {
-    *x = D_SUB(D_MUL(ay, bz), D_MUL(az, by));
-    *y = D_SUB(D_MUL(az, bx), D_MUL(ax, bz));
-    *z = D_SUB(D_MUL(ax, by), D_MUL(ay, bx));
+    *x = D_MULSUB(ay, bz, D_MUL(az, by));
+    *y = D_MULSUB(az, bx, D_MUL(ax, bz));
+    *z = D_MULSUB(ax, by, D_MUL(ay, bx));
 }
 
 KFN vd k_abs(vd v)
@@ -36,10 +45,13 @@ KFN vd k_abs(vd v)
     return D_ANDNOT(D_SET1(-0.0), v);
 }
 
-/* w0 a + w1 b + w2 c, left to right as tbni_interpolate sums. */
+/* w0 a + w1 b + w2 c, left to right as tbni_interpolate sums. w1 and w2
+ * are floats (b1, b2) and so are the corner values, so the last two
+ * products are exact and go into multiply-adds; w0 = 1 - b1 - b2 is not a
+ * float, and its product is rounded first as the reference's is. */
 KFN vd k_lerp(vd w0, vd w1, vd w2, vd a, vd b, vd c)
 {
-    return D_ADD(D_ADD(D_MUL(w0, a), D_MUL(w1, b)), D_MUL(w2, c));
+    return D_MULADD(w2, c, D_MULADD(w1, b, D_MUL(w0, a)));
 }
 
 /* One interpolated row component of lanes i .. i + DL - 1, rounded to
@@ -99,8 +111,8 @@ KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz,
      * below, so such a lane is redone either way. */
     k_cross(bx, by, bz, nx, ny, nz, &bnx, &bny, &bnz);
     det = k_dot(tx, ty, tz, bnx, bny, bnz);
-    scale = D_MUL(D_MUL(k_dot(tx, ty, tz, tx, ty, tz), k_dot(bx, by, bz, bx, by, bz)),
-                  k_dot(nx, ny, nz, nx, ny, nz));
+    scale = D_MUL(D_MUL(k_dot_floats(tx, ty, tz, tx, ty, tz), k_dot_floats(bx, by, bz, bx, by, bz)),
+                  k_dot_floats(nx, ny, nz, nx, ny, nz));
     good = D_AND(D_CMPLT(D_MUL(D_SET1(0x1p-40), scale), D_MUL(det, det)), D_CMPLE(k_abs(det), D_SET1(DBL_MAX)));
     /* solve_direction. */
     /* det < 0 ? -1 : 1, as 1 with the compare's sign bit. */
