@@ -73,34 +73,60 @@ KFN_LOOP vd k_row(const tbni_space_lanes *in, int first, int last, vd slot, int 
     return D_ROUND_F(k_lerp(w0, w1, w2, a, b, c));
 }
 
-/* The solved directions of a block before normalisation, their squared
- * lengths (1 where the lane is redone, so that the root stays finite) and
- * the lanes kept to the fast path. The normalisation runs in a loop of its
- * own, so that the long latencies of the roots and divisions of a block
- * overlap instead of ending each vector's chain. */
+/* A block runs in four stages, each a loop over the whole block: the frame
+ * rows, their cofactors with the invertibility test, the solve, and the
+ * normalisation. A stage's vectors do not depend on one another, so the
+ * processor overlaps their long chains (roundings to float, products of
+ * products, the roots and divisions), which one chain per vector from the
+ * corners to the texel would leave waiting. The stages hand on through
+ * these arrays, a lane each. */
+
+/* The rows as the shader holds them: N, and T with w, interpolated and
+ * rounded to float. */
+typedef struct k_rows {
+    double n[3][TBNI_SPACE_BLOCK], t[4][TBNI_SPACE_BLOCK];
+} k_rows;
+
+/* solve_direction's cofactor rows B x N, N x T and T x B (three
+ * components each) and the determinant's sign. */
+typedef struct k_cofactors {
+    double c[9][TBNI_SPACE_BLOCK], sign[TBNI_SPACE_BLOCK];
+} k_cofactors;
+
+/* The solved directions before normalisation, their squared lengths (1
+ * where the lane is redone, so that the root stays finite) and the lanes
+ * kept to the fast path. */
 typedef struct k_dirs {
     double x[TBNI_SPACE_BLOCK], y[TBNI_SPACE_BLOCK], z[TBNI_SPACE_BLOCK], l2[TBNI_SPACE_BLOCK];
     unsigned good;
 } k_dirs;
 
-/* The direction of lanes i .. i + DL - 1 into dirs. */
-KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz, k_dirs *dirs)
+/* The rows of lanes i .. i + DL - 1. */
+KFN_LOOP void k_frame_rows(const tbni_space_lanes *in, size_t i, k_rows *rows)
 {
     int first = (int)in->slot[i], last = (int)in->slot[i + DL - 1];
     vd w1 = D_LOAD_F(in->b1 + i), w2 = D_LOAD_F(in->b2 + i), slot = D_LOAD_F(in->slot + i);
     vd w0 = D_SUB(D_SUB(D_SET1(1.0), w1), w2);
-    vd tx, ty, tz, wr, nx, ny, nz;
-    vd bx, by, bz, bnx, bny, bnz, det, scale, good, sign, c2x, c2y, c2z, c3x, c3y, c3z, x, y, z, l2;
-    /* The rows as the shader holds them: N and T interpolated, rounded. */
-    nx = k_row(in, first, last, slot, 0, 3, 6, w0, w1, w2);
-    ny = k_row(in, first, last, slot, 1, 4, 7, w0, w1, w2);
-    nz = k_row(in, first, last, slot, 2, 5, 8, w0, w1, w2);
-    tx = k_row(in, first, last, slot, 9, 13, 17, w0, w1, w2);
-    ty = k_row(in, first, last, slot, 10, 14, 18, w0, w1, w2);
-    tz = k_row(in, first, last, slot, 11, 15, 19, w0, w1, w2);
-    wr = k_row(in, first, last, slot, 12, 16, 20, w0, w1, w2);
-    /* N x T: the bitangent before w and rounding, and solve_direction's
-     * second cofactor row, from the same rounded rows. */
+    D_STOREU(rows->n[0] + i, k_row(in, first, last, slot, 0, 3, 6, w0, w1, w2));
+    D_STOREU(rows->n[1] + i, k_row(in, first, last, slot, 1, 4, 7, w0, w1, w2));
+    D_STOREU(rows->n[2] + i, k_row(in, first, last, slot, 2, 5, 8, w0, w1, w2));
+    D_STOREU(rows->t[0] + i, k_row(in, first, last, slot, 9, 13, 17, w0, w1, w2));
+    D_STOREU(rows->t[1] + i, k_row(in, first, last, slot, 10, 14, 18, w0, w1, w2));
+    D_STOREU(rows->t[2] + i, k_row(in, first, last, slot, 11, 15, 19, w0, w1, w2));
+    D_STOREU(rows->t[3] + i, k_row(in, first, last, slot, 12, 16, 20, w0, w1, w2));
+}
+
+#define ROW(a) D_LOADU(rows->a + i)
+
+/* The cofactors of lanes i .. i + DL - 1 and frame_invertible's verdict,
+ * into dirs->good. */
+KFN_LOOP void k_frame_cofactors(const k_rows *rows, size_t i, k_cofactors *cof, k_dirs *dirs)
+{
+    vd nx = ROW(n[0]), ny = ROW(n[1]), nz = ROW(n[2]), tx = ROW(t[0]), ty = ROW(t[1]), tz = ROW(t[2]);
+    vd wr = ROW(t[3]);
+    vd bx, by, bz, bnx, bny, bnz, det, scale, good, c2x, c2y, c2z, c3x, c3y, c3z;
+    /* N x T: the bitangent before w and rounding, and the second cofactor
+     * row, from the same rounded rows. */
     k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
     bx = D_ROUND_F(D_MUL(wr, c2x));
     by = D_ROUND_F(D_MUL(wr, c2y));
@@ -114,22 +140,42 @@ KFN_LOOP void k_solve(const tbni_space_lanes *in, size_t i, vd vx, vd vy, vd vz,
     scale = D_MUL(D_MUL(k_dot_floats(tx, ty, tz, tx, ty, tz), k_dot_floats(bx, by, bz, bx, by, bz)),
                   k_dot_floats(nx, ny, nz, nx, ny, nz));
     good = D_AND(D_CMPLT(D_MUL(D_SET1(0x1p-40), scale), D_MUL(det, det)), D_CMPLE(k_abs(det), D_SET1(DBL_MAX)));
-    /* solve_direction. */
-    /* det < 0 ? -1 : 1, as 1 with the compare's sign bit. */
-    sign = D_OR(D_SET1(1.0), D_AND(D_CMPLT(det, D_ZERO()), D_SET1(-0.0)));
     k_cross(tx, ty, tz, bx, by, bz, &c3x, &c3y, &c3z);
-    x = D_MUL(sign, k_dot(vx, vy, vz, bnx, bny, bnz));
-    y = D_MUL(sign, k_dot(vx, vy, vz, c2x, c2y, c2z));
-    z = D_MUL(sign, k_dot(vx, vy, vz, c3x, c3y, c3z));
-    /* tbni_normalize_fast_d's fast range. */
+    /* det < 0 ? -1 : 1, as 1 with the compare's sign bit. */
+    D_STOREU(cof->sign + i, D_OR(D_SET1(1.0), D_AND(D_CMPLT(det, D_ZERO()), D_SET1(-0.0))));
+    D_STOREU(cof->c[0] + i, bnx);
+    D_STOREU(cof->c[1] + i, bny);
+    D_STOREU(cof->c[2] + i, bnz);
+    D_STOREU(cof->c[3] + i, c2x);
+    D_STOREU(cof->c[4] + i, c2y);
+    D_STOREU(cof->c[5] + i, c2z);
+    D_STOREU(cof->c[6] + i, c3x);
+    D_STOREU(cof->c[7] + i, c3y);
+    D_STOREU(cof->c[8] + i, c3z);
+    dirs->good |= (unsigned)D_MOVEMASK(good) << i;
+}
+
+#undef ROW
+#define COF(k) D_LOADU(cof->c[k] + i)
+
+/* solve_direction for lanes i .. i + DL - 1 of object-space vector v, into
+ * dirs, with tbni_normalize_fast_d's fast range taken out of dirs->good. */
+KFN_LOOP void k_solve(const k_cofactors *cof, size_t i, vd vx, vd vy, vd vz, k_dirs *dirs)
+{
+    vd sign = D_LOADU(cof->sign + i), x, y, z, l2, good;
+    x = D_MUL(sign, k_dot(vx, vy, vz, COF(0), COF(1), COF(2)));
+    y = D_MUL(sign, k_dot(vx, vy, vz, COF(3), COF(4), COF(5)));
+    z = D_MUL(sign, k_dot(vx, vy, vz, COF(6), COF(7), COF(8)));
     l2 = k_dot(x, y, z, x, y, z);
-    good = D_AND(good, D_AND(D_CMPLT(D_SET1(1e-280), l2), D_CMPLT(l2, D_SET1(1e280))));
+    good = D_AND(D_CMPLT(D_SET1(1e-280), l2), D_CMPLT(l2, D_SET1(1e280)));
     D_STOREU(dirs->x + i, x);
     D_STOREU(dirs->y + i, y);
     D_STOREU(dirs->z + i, z);
     D_STOREU(dirs->l2 + i, D_SELECT(good, l2, D_SET1(1.0)));
-    dirs->good |= (unsigned)D_MOVEMASK(good) << i;
+    dirs->good &= ~((~(unsigned)D_MOVEMASK(good) & ((1u << DL) - 1u)) << i);
 }
+
+#undef COF
 
 /* Lanes i .. i + DL - 1 of dirs normalised as tbni_normalize_fast_d does. */
 KFN_LOOP void k_normalize(const k_dirs *dirs, size_t i, vd *x, vd *y, vd *z)
@@ -143,8 +189,14 @@ KFN_LOOP void k_normalize(const k_dirs *dirs, size_t i, vd *x, vd *y, vd *z)
 KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out)
 {
     k_dirs dirs;
+    k_rows rows;
+    k_cofactors cof;
     size_t i;
     dirs.good = 0;
+    for (i = 0; i + DL <= count; i += DL)
+        k_frame_rows(in, i, &rows);
+    for (i = 0; i + DL <= count; i += DL)
+        k_frame_cofactors(&rows, i, &cof, &dirs);
     for (i = 0; i + W <= count; i += W) {
         if (in->packed) {
             /* tbni_signed_from_unorm's c (2 / 255) - 1 in float. */
@@ -153,11 +205,11 @@ KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, si
             vf x = F_SUB(F_MUL(I_CVT(I_AND(t, byte)), scale), one);
             vf y = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 8), byte)), scale), one);
             vf z = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 16), byte)), scale), one);
-            k_solve(in, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &dirs);
-            k_solve(in, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &dirs);
+            k_solve(&cof, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &dirs);
+            k_solve(&cof, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &dirs);
         } else {
-            k_solve(in, i, D_LOADU(in->v[0] + i), D_LOADU(in->v[1] + i), D_LOADU(in->v[2] + i), &dirs);
-            k_solve(in, i + DL, D_LOADU(in->v[0] + i + DL), D_LOADU(in->v[1] + i + DL),
+            k_solve(&cof, i, D_LOADU(in->v[0] + i), D_LOADU(in->v[1] + i), D_LOADU(in->v[2] + i), &dirs);
+            k_solve(&cof, i + DL, D_LOADU(in->v[0] + i + DL), D_LOADU(in->v[1] + i + DL),
                     D_LOADU(in->v[2] + i + DL), &dirs);
         }
     }
