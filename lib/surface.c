@@ -45,13 +45,6 @@ tbn_status tbni_surface_check(const tbn_surface *surface, unsigned needs, bool s
     return TBN_OK;
 }
 
-static inline void widen(const float *v, double *out, int n)
-{
-    int k;
-    for (k = 0; k < n; k++)
-        out[k] = (double)v[k];
-}
-
 /* The normal and the tangent (xyz, w) of a corner, which is at vertex v. */
 static void corner_frame(const tbni_surface *s, size_t corner, size_t v, float n[3], float t[4])
 {
@@ -73,8 +66,8 @@ void tbni_surface_corners(const tbni_surface *s, size_t tri, tbni_corners *c)
         /* Only that frame reads the corners' bitangents. */
         if (s->pixel_frame != TBN_PIXEL_VERTEX_BITANGENT)
             continue;
-        widen(c->n[k], n, 3);
-        widen(c->t[k], t, 3);
+        tbni_widen3(c->n[k], n);
+        tbni_widen3(c->t[k], t);
         tbni_cross3d(n, t, b);
         c->b[k][0] = (float)((double)c->t[k][3] * b[0]);
         c->b[k][1] = (float)((double)c->t[k][3] * b[1]);
@@ -142,8 +135,8 @@ static inline void surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_fra
             frame[k] = (float)t[k];
             frame[6 + k] = (float)n[k];
         }
-        widen(frame, tr, 3);
-        widen(frame + 6, nr, 3);
+        tbni_widen3(frame, tr);
+        tbni_widen3(frame + 6, nr);
         wr = (double)(float)t[3];
         tbni_cross3d(nr, tr, b);
         for (k = 0; k < 3; k++)
@@ -182,9 +175,9 @@ void tbni_surface_eval(const tbni_corners *c, tbn_pixel_frame pixel_frame, float
 static inline bool frame_invertible(const float frame[9], double bn[3], double *det)
 {
     double t[3], b[3], n[3], d, scale;
-    widen(frame, t, 3);
-    widen(frame + 3, b, 3);
-    widen(frame + 6, n, 3);
+    tbni_widen3(frame, t);
+    tbni_widen3(frame + 3, b);
+    tbni_widen3(frame + 6, n);
     tbni_cross3d(b, n, bn);
     d = tbni_dot3d(t, bn);
     scale = tbni_dot3d(t, t) * tbni_dot3d(b, b) * tbni_dot3d(n, n);
@@ -254,9 +247,9 @@ static inline void solve_direction(const float frame[9], const double bn[3], dou
                                    double v[3])
 {
     double t[3], b[3], nn[3], c2[3], c3[3], sign = det < 0.0 ? -1.0 : 1.0;
-    widen(frame, t, 3);
-    widen(frame + 3, b, 3);
-    widen(frame + 6, nn, 3);
+    tbni_widen3(frame, t);
+    tbni_widen3(frame + 3, b);
+    tbni_widen3(frame + 6, nn);
     tbni_cross3d(nn, t, c2);
     tbni_cross3d(t, b, c3);
     v[0] = sign * tbni_dot3d(n, bn);
@@ -391,8 +384,9 @@ static void kernel_corners(const tbni_surface *s, size_t tri, double out[TBNI_SP
         size_t corner = 3 * tri + (size_t)k;
         float n[3], t[4];
         corner_frame(s, corner, tbni_corner_vertex(&s->mesh, corner), n, t);
-        widen(n, out + 3 * k, 3);
-        widen(t, out + 9 + 4 * k, 4);
+        tbni_widen3(n, out + 3 * k);
+        tbni_widen3(t, out + 9 + 4 * k);
+        out[12 + 4 * k] = (double)t[3];
     }
 }
 
@@ -582,7 +576,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                     if (ok[i]) {
                         tbni_narrow3(d[i], out[i]);
                     } else {
-                        widen(frame[i] + 6, d[i], 3);
+                        tbni_widen3(frame[i] + 6, d[i]);
                         narrow_or_z(d[i], out[i]);
                     }
                 }
