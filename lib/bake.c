@@ -581,24 +581,21 @@ static bool distance_valid(float d)
  * range) or none, and finite barycentrics. */
 static tbn_status check_texels(const bake_job *job, uint32_t row_begin, uint32_t row_end)
 {
+    const tbn_texel *texels = job->texels + (size_t)row_begin * job->width;
+    size_t count = (size_t)(row_end - row_begin) * job->width, i;
     uint32_t last = TBN_NO_TRIANGLE;
-    size_t r, c;
     int k;
-    for (r = row_begin; r < row_end; r++)
-        for (c = 0; c < job->width; c++) {
-            const tbn_texel *t = &job->texels[r * job->width + c];
-            if (t->triangle == TBN_NO_TRIANGLE)
-                continue;
-            if ((size_t)t->triangle >= job->low.mesh.triangle_count || !isfinite(t->b1) || !isfinite(t->b2))
+    if (!tbni_texels_valid_at(TBNI_LEVEL_BEST, texels, count, job->low.mesh.triangle_count))
+        return TBN_E_RANGE;
+    for (i = 0; i < count; i++) {
+        uint32_t triangle = texels[i].triangle;
+        if (triangle == TBN_NO_TRIANGLE || triangle == last)
+            continue;
+        for (k = 0; k < 3; k++)
+            if (tbni_corner_vertex(&job->low.mesh, 3 * (size_t)triangle + (size_t)k) >= job->low.mesh.vertex_count)
                 return TBN_E_RANGE;
-            if (t->triangle == last)
-                continue;
-            for (k = 0; k < 3; k++)
-                if (tbni_corner_vertex(&job->low.mesh, 3 * (size_t)t->triangle + (size_t)k) >=
-                    job->low.mesh.vertex_count)
-                    return TBN_E_RANGE;
-            last = t->triangle;
-        }
+        last = triangle;
+    }
     return TBN_OK;
 }
 
