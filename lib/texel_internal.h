@@ -160,6 +160,7 @@ TBNI_TEXEL_KERNELS(avx2)
  * at most `level`: the check every function taking a texel map makes
  * before it writes anything. */
 bool tbni_texels_valid_at(tbni_level level, const tbn_texel *texels, size_t count, size_t triangle_count);
+_Static_assert(sizeof(tbn_texel) == 3 * sizeof(uint32_t), "the check's kernels read a texel as three words");
 
 /* tbn_texel_map on the kernels of the highest level at most `level`. */
 tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t width, uint32_t height,
