@@ -47,6 +47,14 @@ KFN vf k_times(vf v, int k)
     return F_MUL(F_SET1((float)k), v);
 }
 
+/* 2 v + a as the scalar code's (v + v) + a: v + v is exact (the heights
+ * and their sums are far inside float's range), so the sum takes it as an
+ * exact product in one multiply-add, rounded where the scalar sum is. */
+KFN vf k_twice_plus(vf v, vf a)
+{
+    return F_MULADD(v, F_SET1(2.0f), a);
+}
+
 KFN vf k_clamp_slope(vf s)
 {
     return F_MIN(F_MAX(s, F_SET1(-TBNI_HEIGHT_SLOPE_LIMIT)), F_SET1(TBNI_HEIGHT_SLOPE_LIMIT));
@@ -63,7 +71,7 @@ KFN_LOOP vf k_derivative(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
     case TBN_FILTER_FORWARD:
         return F_SUB(p1, c);
     case TBN_FILTER_SOBEL5:
-        return F_ADD(k_times(F_SUB(p1, m1), 2), F_SUB(p2, m2));
+        return k_twice_plus(F_SUB(p1, m1), F_SUB(p2, m2));
     default:
         return F_SUB(p1, m1);
     }
@@ -73,13 +81,13 @@ KFN_LOOP vf k_smoothing(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
 {
     switch (filter) {
     case TBN_FILTER_SOBEL:
-        return F_ADD(F_ADD(m1, p1), k_times(c, 2));
+        return k_twice_plus(c, F_ADD(m1, p1));
     case TBN_FILTER_SCHARR:
         return F_ADD(k_times(F_ADD(m1, p1), 3), k_times(c, 10));
     case TBN_FILTER_PREWITT:
         return F_ADD(F_ADD(m1, p1), c);
     case TBN_FILTER_SOBEL5:
-        return F_ADD(F_ADD(F_ADD(m2, p2), F_MUL(F_SET1(4.0f), F_ADD(m1, p1))), F_MUL(F_SET1(6.0f), c));
+        return F_ADD(F_MULADD(F_SET1(4.0f), F_ADD(m1, p1), F_ADD(m2, p2)), F_MUL(F_SET1(6.0f), c));
     default:
         return c;
     }
