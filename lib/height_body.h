@@ -36,17 +36,6 @@ static KATTR size_t k_load(tbn_format format, const unsigned char *src_row, size
 
 #define AT(row, i, offset) F_LOADU((row) + (i) + (offset))
 
-/* Multiplies by a small whole constant the way the scalar code does: a
- * product by 1 is the value itself and by 2 equals the sum with itself. */
-KFN vf k_times(vf v, int k)
-{
-    if (k == 1)
-        return v;
-    if (k == 2)
-        return F_ADD(v, v);
-    return F_MUL(F_SET1((float)k), v);
-}
-
 /* 2 v + a as the scalar code's (v + v) + a: v + v is exact (the heights
  * and their sums are far inside float's range), so the sum takes it as an
  * exact product in one multiply-add, rounded where the scalar sum is. */
@@ -83,7 +72,7 @@ KFN_LOOP vf k_smoothing(tbn_filter filter, vf m2, vf m1, vf c, vf p1, vf p2)
     case TBN_FILTER_SOBEL:
         return k_twice_plus(c, F_ADD(m1, p1));
     case TBN_FILTER_SCHARR:
-        return F_ADD(k_times(F_ADD(m1, p1), 3), k_times(c, 10));
+        return F_ADD(F_MUL(F_SET1(3.0f), F_ADD(m1, p1)), F_MUL(F_SET1(10.0f), c));
     case TBN_FILTER_PREWITT:
         return F_ADD(F_ADD(m1, p1), c);
     case TBN_FILTER_SOBEL5:
