@@ -53,6 +53,16 @@
 #include "simd.h"
 #include "vec.h"
 
+/* A function the compiler must not inline into its callers, where inlining
+ * has been seen to change results (each use says why). */
+#if defined(__GNUC__) || defined(__clang__)
+#define TBNI_NOINLINE __attribute__((noinline))
+#elif defined(_MSC_VER)
+#define TBNI_NOINLINE __declspec(noinline)
+#else
+#define TBNI_NOINLINE
+#endif
+
 /* ---- CPU features (lib/cpu.c) ---- */
 
 /* The SIMD path this build takes on this CPU, for reports: "scalar", "sse2", ... */

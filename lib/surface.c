@@ -96,7 +96,12 @@ static void to_float_in_range(const double *v, int n, float *out)
         out[j] = (float)ldexp(v[j], -e);
 }
 
-static void orthonormal_frame(const double n[3], const double t[3], double w, float frame[9])
+/* The TBN_PIXEL_ORTHONORMAL rows of interpolated n and t (w's sign), rounded
+ * to float. Kept out of line: inlined beside frame_invertible, gcc 12 at -O3
+ * vectorises the rounding of tbni_frame_build's doubles together with the
+ * caller's widening of the stored floats, and then uses the unrounded
+ * doubles, so that the solve works on rows that are not the frame's. */
+static TBNI_NOINLINE void orthonormal_frame(const double n[3], const double t[3], double w, float frame[9])
 {
     float nf[3], tf[4];
     double f[9];

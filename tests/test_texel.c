@@ -1749,6 +1749,127 @@ START_TEST(space_kernels_match_scalar)
 }
 END_TEST
 
+/* A float of random sign whose exponent is drawn from [emin, emax] (below
+ * -126, a subnormal), or now and then 0, -0, 1 or a value with a short
+ * mantissa. */
+static float hostile_float(uint64_t *rng, int emin, int emax)
+{
+    uint64_t r = test_rand_next(rng);
+    uint32_t sign = (uint32_t)(r & 1u) << 31, mantissa = (uint32_t)(r >> 8) & 0x7fffffu, u;
+    int e = emin + (int)((r >> 40) % (uint64_t)(emax - emin + 1));
+    float f;
+    switch ((r >> 32) % 16) {
+    case 0: return 0.0f;
+    case 1: return -0.0f;
+    case 2: return 1.0f;
+    case 3: u = sign | (mantissa & 0xffffu); break;
+    default:
+        u = e < -126 ? sign | (mantissa >> (-126 - e < 23 ? -126 - e : 23))
+                     : sign | (uint32_t)(e + 127) << 23 | mantissa;
+        break;
+    }
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+static uint64_t hash_words(uint64_t h, const void *p, size_t words)
+{
+    const unsigned char *b = (const unsigned char *)p;
+    size_t i;
+    for (i = 0; i < words; i++) {
+        uint32_t w;
+        int k;
+        memcpy(&w, b + 4 * i, 4);
+        for (k = 0; k < 4; k++) {
+            h ^= (w >> (8 * k)) & 0xffu;
+            h *= 1099511628211u; /* FNV-1a */
+        }
+    }
+    return h;
+}
+
+/* The same bits in every build. Small meshes with random indices and with
+ * normals and tangents from subnormal to near the float limit, texel maps of
+ * every weight kind, RGB32F maps converted both ways through every pixel
+ * frame: frames singular, non-finite (replaced by the orthonormal frame),
+ * tiny and huge. The hashes of the outputs are those of builds that agree,
+ * gcc and clang at -O2 and clang at -std=gnu17 -O3 -march=native
+ * -ffp-contract=fast; a compiler that changes a rounding on any path changes
+ * them (gcc 12 at -O3 once did, through the orthonormal frame). */
+START_TEST(space_same_bits_in_every_build)
+{
+    enum { V = 12, T = 20, N = 29, CASES = 24 };
+    static const uint64_t want[3][2] = {
+        { 0xa49f5276989c037fu, 0xbf048e2c2423e03cu },
+        { 0x2c6626de462f97dfu, 0xfae5a51118238836u },
+        { 0x7f81f86669f4bc30u, 0x37b0ffc5256616f9u },
+    };
+    uint64_t got[3][2], rng = 20261224;
+    int pf, dir, c, mismatches = 0;
+    for (pf = 0; pf < 3; pf++)
+        for (dir = 0; dir < 2; dir++)
+            got[pf][dir] = 1469598103934665603u;
+    for (c = 0; c < CASES; c++) {
+        static const int ranges[4][2] = { { -149, 127 }, { -30, 30 }, { -3, 2 }, { -140, -100 } };
+        int emin = ranges[c % 4][0], emax = ranges[c % 4][1], weights = (c / 4) % 3;
+        float positions[3 * V] = { 0 }, normals[3 * V], tangents[4 * V];
+        uint32_t indices[3 * T];
+        tbn_texel texels[N * N];
+        tbn_image src = image_new(N, N, TBN_FORMAT_RGB32F), dst = image_new(N, N, TBN_FORMAT_RGB32F);
+        tbn_surface s;
+        size_t i;
+        for (i = 0; i < 3 * V; i++)
+            normals[i] = hostile_float(&rng, emin, emax);
+        for (i = 0; i < 4 * V; i++)
+            tangents[i] = hostile_float(&rng, emin, emax);
+        for (i = 0; i < 3 * T; i++)
+            indices[i] = (uint32_t)(test_rand_next(&rng) % V);
+        for (i = 0; i < N * N; i++) {
+            uint32_t tri = (uint32_t)(test_rand_next(&rng) % T);
+            /* Runs of one triangle, as a layout gives, and uncovered texels. */
+            if (i > 0 && texels[i - 1].triangle != TBN_NO_TRIANGLE && test_rand_next(&rng) % 4 != 0)
+                tri = texels[i - 1].triangle;
+            texels[i].triangle = test_rand_next(&rng) % 13 == 0 ? TBN_NO_TRIANGLE : tri;
+            texels[i].b1 = weights == 0 ? hostile_float(&rng, -149, 3)
+                         : weights == 1 ? (float)test_rand_unit(&rng) : -(float)test_rand_unit(&rng);
+            texels[i].b2 = weights == 0 ? hostile_float(&rng, -149, 3)
+                         : weights == 1 ? (float)test_rand_unit(&rng) * (1.0f - texels[i].b1)
+                                        : (float)test_rand_unit(&rng);
+        }
+        for (i = 0; i < 3 * N * N; i++)
+            ((float *)src.pixels)[i] = test_rand_next(&rng) % 3 != 0 ? hostile_float(&rng, -20, 2)
+                                                                      : (float)(test_rand_unit(&rng) * 2 - 1);
+        memset(&s, 0, sizeof s);
+        s.mesh.positions = positions;
+        s.mesh.normals = normals;
+        s.mesh.vertex_count = V;
+        s.mesh.indices = indices;
+        s.mesh.index_count = 3 * T;
+        s.tangents = tangents;
+        for (pf = 0; pf < 3; pf++)
+            for (dir = 0; dir < 2; dir++) {
+                s.pixel_frame = (tbn_pixel_frame)pf;
+                memset(dst.pixels, 0, (size_t)N * N * 12);
+                ASSERT_STATUS((dir == 0 ? tbn_object_to_tangent_map : tbn_tangent_to_object_map)(
+                                  &s, texels, &src, TBN_GREEN_UP, &dst, 0, N),
+                              TBN_OK);
+                got[pf][dir] = hash_words(got[pf][dir], dst.pixels, (size_t)N * N * 3);
+            }
+        free(src.pixels);
+        free(dst.pixels);
+    }
+    for (pf = 0; pf < 3; pf++)
+        for (dir = 0; dir < 2; dir++)
+            if (got[pf][dir] != want[pf][dir]) {
+                printf("pixel frame %d, %s: hash 0x%016llx\n", pf, dir == 0 ? "object to tangent" : "tangent to object",
+                       (unsigned long long)got[pf][dir]);
+                mismatches++;
+            }
+    fflush(stdout);
+    ck_assert_msg(mismatches == 0, "%d of the 6 hashes differ (printed above)", mismatches);
+}
+END_TEST
+
 START_TEST(space_validation)
 {
     enum { N = 16 };
@@ -1882,6 +2003,7 @@ static Suite *texel_suite(void)
     tcase_add_test(limits, surface_point_fallbacks_and_validation);
     tcase_add_test(limits, no_nan_for_finite_input);
     tcase_add_test(limits, space_validation);
+    tcase_add_test(limits, space_same_bits_in_every_build);
     tcase_add_loop_test(limits, space_kernels_match_scalar, 0, 2);
     suite_add_tcase(s, core);
     suite_add_tcase(s, limits);
