@@ -36,9 +36,9 @@ static KATTR size_t k_load(tbn_format format, const unsigned char *src_row, size
 
 #define AT(row, i, offset) F_LOADU((row) + (i) + (offset))
 
-/* 2 v + a as the scalar code's (v + v) + a: v + v is exact (the heights
- * and their sums are far inside float's range), so the sum takes it as an
- * exact product in one multiply-add, rounded where the scalar sum is. */
+/* 2 v + a, which the scalar code writes 2.0f * v + a: the product is exact
+ * (the heights and their sums are far inside float's range), so one
+ * multiply-add rounds the sum where the scalar sum is rounded. */
 KFN vf k_twice_plus(vf v, vf a)
 {
     return F_MULADD(v, F_SET1(2.0f), a);

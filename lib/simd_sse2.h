@@ -11,7 +11,8 @@
  * F_MULADD, F_NMULADD and F_MULSUB, which round once on ISAs with FMA and
  * twice here, for kernels whose results are not promised bit for bit, or
  * for products that are exact (a float times a power of two, far from
- * overflow), where both forms round once, at the same place.
+ * overflow and from the subnormal range), where both forms round once, at
+ * the same place.
  */
 #ifndef TBN_SIMD_VOCABULARY
 #define TBN_SIMD_VOCABULARY "sse2"

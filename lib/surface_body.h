@@ -191,13 +191,15 @@ KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, si
     k_dirs dirs;
     k_rows rows;
     k_cofactors cof;
-    size_t i;
+    /* Whole loop steps: lanes past them stay out of dirs.good, so that the
+     * caller redoes them. */
+    size_t steps = count - count % W, i;
     dirs.good = 0;
-    for (i = 0; i + DL <= count; i += DL)
+    for (i = 0; i < steps; i += DL)
         k_frame_rows(in, i, &rows);
-    for (i = 0; i + DL <= count; i += DL)
+    for (i = 0; i < steps; i += DL)
         k_frame_cofactors(&rows, i, &cof, &dirs);
-    for (i = 0; i + W <= count; i += W) {
+    for (i = 0; i < steps; i += W) {
         if (in->packed) {
             /* tbni_signed_from_unorm's c (2 / 255) - 1 in float. */
             vi t = I_LOADU(in->texel + i), byte = I_SET1(255);
@@ -213,7 +215,7 @@ KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, si
                     D_LOADU(in->v[2] + i + DL), &dirs);
         }
     }
-    for (i = 0; i + W <= count; i += W) {
+    for (i = 0; i < steps; i += W) {
         vd xl, yl, zl, xh, yh, zh;
         vf x, y, z;
         vi px;

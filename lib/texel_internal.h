@@ -157,8 +157,8 @@ TBNI_TEXEL_KERNELS(avx2)
 
 /* Whether each of texels[0, count) is uncovered or names a triangle below
  * triangle_count with finite weights, on the kernels of the highest level
- * at most `level`: the check every function taking a texel map makes
- * before it writes anything. */
+ * at most `level`: the check the conversions and the bake make before they
+ * write anything. */
 bool tbni_texels_valid_at(tbni_level level, const tbn_texel *texels, size_t count, size_t triangle_count);
 _Static_assert(sizeof(tbn_texel) == 3 * sizeof(uint32_t), "the check's kernels read a texel as three words");
 
@@ -210,7 +210,8 @@ typedef struct tbni_space_out {
  * quantiser); bit i of the result is set where the reference leaves that
  * path (a non-finite or singular frame, a length outside
  * tbni_normalize_fast_d's fast range), whose out is then meaningless.
- * count is a multiple of TBNI_SPACE_LANES_MAX. */
+ * count is at most TBNI_SPACE_BLOCK and a multiple of TBNI_SPACE_LANES_MAX
+ * (lanes past the kernel's whole vectors would be marked to redo). */
 #define TBNI_SPACE_KERNELS(isa) \
     uint32_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out);
 #if defined(TBNI_SSE2)
