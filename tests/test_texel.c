@@ -1749,45 +1749,6 @@ START_TEST(space_kernels_match_scalar)
 }
 END_TEST
 
-/* A float of random sign whose exponent is drawn from [emin, emax] (below
- * -126, a subnormal), or now and then 0, -0, 1 or a value with a short
- * mantissa. */
-static float hostile_float(uint64_t *rng, int emin, int emax)
-{
-    uint64_t r = test_rand_next(rng);
-    uint32_t sign = (uint32_t)(r & 1u) << 31, mantissa = (uint32_t)(r >> 8) & 0x7fffffu, u;
-    int e = emin + (int)((r >> 40) % (uint64_t)(emax - emin + 1));
-    float f;
-    switch ((r >> 32) % 16) {
-    case 0: return 0.0f;
-    case 1: return -0.0f;
-    case 2: return 1.0f;
-    case 3: u = sign | (mantissa & 0xffffu); break;
-    default:
-        u = e < -126 ? sign | (mantissa >> (-126 - e < 23 ? -126 - e : 23))
-                     : sign | (uint32_t)(e + 127) << 23 | mantissa;
-        break;
-    }
-    memcpy(&f, &u, sizeof f);
-    return f;
-}
-
-static uint64_t hash_words(uint64_t h, const void *p, size_t words)
-{
-    const unsigned char *b = (const unsigned char *)p;
-    size_t i;
-    for (i = 0; i < words; i++) {
-        uint32_t w;
-        int k;
-        memcpy(&w, b + 4 * i, 4);
-        for (k = 0; k < 4; k++) {
-            h ^= (w >> (8 * k)) & 0xffu;
-            h *= 1099511628211u; /* FNV-1a */
-        }
-    }
-    return h;
-}
-
 /* The same bits in every build. Small meshes with random indices and with
  * normals and tangents from subnormal to near the float limit, texel maps of
  * every weight kind, RGB32F maps converted both ways through every pixel
@@ -1808,7 +1769,7 @@ START_TEST(space_same_bits_in_every_build)
     int pf, dir, c, mismatches = 0;
     for (pf = 0; pf < 3; pf++)
         for (dir = 0; dir < 2; dir++)
-            got[pf][dir] = 1469598103934665603u;
+            got[pf][dir] = TEST_HASH_START;
     for (c = 0; c < CASES; c++) {
         static const int ranges[4][2] = { { -149, 127 }, { -30, 30 }, { -3, 2 }, { -140, -100 } };
         int emin = ranges[c % 4][0], emax = ranges[c % 4][1], weights = (c / 4) % 3;
@@ -1819,9 +1780,9 @@ START_TEST(space_same_bits_in_every_build)
         tbn_surface s;
         size_t i;
         for (i = 0; i < 3 * V; i++)
-            normals[i] = hostile_float(&rng, emin, emax);
+            normals[i] = test_hostile_float(&rng, emin, emax);
         for (i = 0; i < 4 * V; i++)
-            tangents[i] = hostile_float(&rng, emin, emax);
+            tangents[i] = test_hostile_float(&rng, emin, emax);
         for (i = 0; i < 3 * T; i++)
             indices[i] = (uint32_t)(test_rand_next(&rng) % V);
         for (i = 0; i < N * N; i++) {
@@ -1830,14 +1791,14 @@ START_TEST(space_same_bits_in_every_build)
             if (i > 0 && texels[i - 1].triangle != TBN_NO_TRIANGLE && test_rand_next(&rng) % 4 != 0)
                 tri = texels[i - 1].triangle;
             texels[i].triangle = test_rand_next(&rng) % 13 == 0 ? TBN_NO_TRIANGLE : tri;
-            texels[i].b1 = weights == 0 ? hostile_float(&rng, -149, 3)
+            texels[i].b1 = weights == 0 ? test_hostile_float(&rng, -149, 3)
                          : weights == 1 ? (float)test_rand_unit(&rng) : -(float)test_rand_unit(&rng);
-            texels[i].b2 = weights == 0 ? hostile_float(&rng, -149, 3)
+            texels[i].b2 = weights == 0 ? test_hostile_float(&rng, -149, 3)
                          : weights == 1 ? (float)test_rand_unit(&rng) * (1.0f - texels[i].b1)
                                         : (float)test_rand_unit(&rng);
         }
         for (i = 0; i < 3 * N * N; i++)
-            ((float *)src.pixels)[i] = test_rand_next(&rng) % 3 != 0 ? hostile_float(&rng, -20, 2)
+            ((float *)src.pixels)[i] = test_rand_next(&rng) % 3 != 0 ? test_hostile_float(&rng, -20, 2)
                                                                       : (float)(test_rand_unit(&rng) * 2 - 1);
         memset(&s, 0, sizeof s);
         s.mesh.positions = positions;
@@ -1853,7 +1814,7 @@ START_TEST(space_same_bits_in_every_build)
                 ASSERT_STATUS((dir == 0 ? tbn_object_to_tangent_map : tbn_tangent_to_object_map)(
                                   &s, texels, &src, TBN_GREEN_UP, &dst, 0, N),
                               TBN_OK);
-                got[pf][dir] = hash_words(got[pf][dir], dst.pixels, (size_t)N * N * 3);
+                got[pf][dir] = test_hash_words(got[pf][dir], dst.pixels, (size_t)N * N * 3);
             }
         free(src.pixels);
         free(dst.pixels);

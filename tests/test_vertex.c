@@ -864,6 +864,51 @@ START_TEST(non_finite_and_overflow)
 }
 END_TEST
 
+/* The same bits in every build, for each weighting: meshes with random
+ * indices (repeats make degenerate triangles), positions and UVs from tiny
+ * to large, random normals. The hashes of the tangents are those of builds
+ * that agree, gcc and clang at -O2 and clang at -std=gnu17 -O3 -march=native
+ * -ffp-contract=fast; a compiler that changes a rounding on any path changes
+ * them (gcc 12 at -O3 once did, in the area and angle weightings). */
+START_TEST(same_bits_in_every_build)
+{
+    enum { V = 40, T = 64, CASES = 16 };
+    static const uint64_t want[3] = { 0x920d56b3c951f723u, 0xb473e80b2fadc9d8u, 0x72082d1c809778acu };
+    tbn_weighting w = (tbn_weighting)_i;
+    uint64_t got = TEST_HASH_START, rng = 20261224 + (uint64_t)_i;
+    int c;
+    for (c = 0; c < CASES; c++) {
+        static const int ranges[4][2] = { { -60, 60 }, { -20, 20 }, { -3, 2 }, { -100, -80 } };
+        int emin = ranges[c % 4][0], emax = ranges[c % 4][1];
+        float p[3 * V], n[3 * V], uv[2 * V], out[4 * V];
+        uint32_t idx[3 * T];
+        size_t size = tbn_vertex_tangents_scratch_size(V), i;
+        void *scratch = malloc(size);
+        tbn_mesh mesh;
+        ck_assert(scratch != NULL);
+        for (i = 0; i < 3 * V; i++) {
+            p[i] = test_hostile_float(&rng, emin, emax);
+            n[i] = (float)(test_rand_unit(&rng) * 2 - 1);
+        }
+        for (i = 0; i < 2 * V; i++)
+            uv[i] = c % 2 == 0 ? (float)test_rand_unit(&rng) : test_hostile_float(&rng, -12, 2);
+        for (i = 0; i < 3 * T; i++)
+            idx[i] = (uint32_t)(test_rand_next(&rng) % V);
+        memset(&mesh, 0, sizeof mesh);
+        mesh.positions = p;
+        mesh.normals = n;
+        mesh.texcoords = uv;
+        mesh.vertex_count = V;
+        mesh.indices = idx;
+        mesh.index_count = 3 * T;
+        ASSERT_STATUS(tbn_vertex_tangents(&mesh, w, out, scratch, size), TBN_OK);
+        got = test_hash_words(got, out, 4 * V);
+        free(scratch);
+    }
+    ck_assert_msg(got == want[_i], "weighting %d: hash 0x%016llx", _i, (unsigned long long)got);
+}
+END_TEST
+
 /* ---- Limits: every bad input, outputs untouched ---- */
 
 static void expect_failure(const tbn_mesh *mesh, tbn_weighting w, size_t out_floats, void *scratch,
@@ -1067,6 +1112,7 @@ static Suite *vertex_suite(void)
     tcase_add_test(core, fallback_for_unused_vertices);
     tcase_add_test(core, parallel_and_bad_normals);
     tcase_add_loop_test(limits, non_finite_and_overflow, 0, 3);
+    tcase_add_loop_test(limits, same_bits_in_every_build, 0, 3);
     tcase_add_test(limits, bad_inputs);
     tcase_add_test(limits, scratch_size_overflow);
     tcase_add_loop_test(limits, scratch_any_alignment, 0, 64);

@@ -86,6 +86,49 @@ static inline double test_rand_unit(uint64_t *state)
     return (double)(test_rand_next(state) >> 11) * (1.0 / 9007199254740992.0);
 }
 
+/* A float of random sign whose exponent is drawn from [emin, emax] (below
+ * -126, a subnormal), or now and then 0, -0, 1 or a value with a short
+ * mantissa. */
+static inline float test_hostile_float(uint64_t *rng, int emin, int emax)
+{
+    uint64_t r = test_rand_next(rng);
+    uint32_t sign = (uint32_t)(r & 1u) << 31, mantissa = (uint32_t)(r >> 8) & 0x7fffffu, u;
+    int e = emin + (int)((r >> 40) % (uint64_t)(emax - emin + 1));
+    float f;
+    switch ((r >> 32) % 16) {
+    case 0: return 0.0f;
+    case 1: return -0.0f;
+    case 2: return 1.0f;
+    case 3: u = sign | (mantissa & 0xffffu); break;
+    default:
+        u = e < -126 ? sign | (mantissa >> (-126 - e < 23 ? -126 - e : 23))
+                     : sign | (uint32_t)(e + 127) << 23 | mantissa;
+        break;
+    }
+    memcpy(&f, &u, sizeof f);
+    return f;
+}
+
+/* h (TEST_HASH_START to begin) extended by FNV-1a over `words` 32-bit words
+ * at p, each taken low byte first, so that the same values hash the same on
+ * every machine. */
+#define TEST_HASH_START 1469598103934665603u
+static inline uint64_t test_hash_words(uint64_t h, const void *p, size_t words)
+{
+    const unsigned char *b = (const unsigned char *)p;
+    size_t i;
+    for (i = 0; i < words; i++) {
+        uint32_t w;
+        int k;
+        memcpy(&w, b + 4 * i, 4);
+        for (k = 0; k < 4; k++) {
+            h ^= (w >> (8 * k)) & 0xffu;
+            h *= 1099511628211u; /* FNV-1a */
+        }
+    }
+    return h;
+}
+
 /* Runs one suite and returns the process exit status. */
 static inline int test_run_suite(Suite *suite)
 {
