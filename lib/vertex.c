@@ -76,15 +76,6 @@ static void weighted_directions(const float t[3], const float b[3], double t_len
     }
 }
 
-/* tbni_basis_solve kept out of line. Inlined here, gcc 12 at -O3 vectorises
- * its rounding of T and B to float together with the widening of those
- * floats below, and then uses the unrounded doubles, so that the area and
- * angle weightings gave other bits than every other build. */
-static TBNI_NOINLINE bool solve_triangle(float p[3][3], float uv[3][2], float t[3], float b[3])
-{
-    return tbni_basis_solve(p[0], p[1], p[2], uv[0], uv[1], uv[2], t, b);
-}
-
 void tbni_vertex_accumulate_scalar(const tbni_mesh *mesh, tbn_weighting weighting, float *acc)
 {
     size_t tri;
@@ -99,7 +90,7 @@ void tbni_vertex_accumulate_scalar(const tbni_mesh *mesh, tbn_weighting weightin
             tbni_load3(mesh->positions, mesh->positions_stride, v[c], p[c]);
             tbni_load2(mesh->texcoords, mesh->texcoords_stride, v[c], uv[c]);
         }
-        if (!solve_triangle(p, uv, t, b))
+        if (!tbni_basis_solve(p[0], p[1], p[2], uv[0], uv[1], uv[2], t, b))
             continue;
         if (weighting == TBN_WEIGHT_LENGYEL) {
             for (c = 0; c < 3; c++)
