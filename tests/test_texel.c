@@ -1777,6 +1777,7 @@ START_TEST(space_same_bits_in_every_build)
         uint32_t indices[3 * T];
         tbn_texel texels[N * N];
         tbn_image src = image_new(N, N, TBN_FORMAT_RGB32F), dst = image_new(N, N, TBN_FORMAT_RGB32F);
+        test_mesh m = { positions, normals, NULL, indices, V, 3 * T };
         tbn_surface s;
         size_t i;
         for (i = 0; i < 3 * V; i++)
@@ -1800,16 +1801,9 @@ START_TEST(space_same_bits_in_every_build)
         for (i = 0; i < 3 * N * N; i++)
             ((float *)src.pixels)[i] = test_rand_next(&rng) % 3 != 0 ? test_hostile_float(&rng, -20, 2)
                                                                       : (float)(test_rand_unit(&rng) * 2 - 1);
-        memset(&s, 0, sizeof s);
-        s.mesh.positions = positions;
-        s.mesh.normals = normals;
-        s.mesh.vertex_count = V;
-        s.mesh.indices = indices;
-        s.mesh.index_count = 3 * T;
-        s.tangents = tangents;
         for (pf = 0; pf < 3; pf++)
             for (dir = 0; dir < 2; dir++) {
-                s.pixel_frame = (tbn_pixel_frame)pf;
+                s = make_surface(&m, tangents, 0, (tbn_pixel_frame)pf);
                 memset(dst.pixels, 0, (size_t)N * N * 12);
                 ASSERT_STATUS((dir == 0 ? tbn_object_to_tangent_map : tbn_tangent_to_object_map)(
                                   &s, texels, &src, TBN_GREEN_UP, &dst, 0, N),

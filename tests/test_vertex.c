@@ -884,7 +884,8 @@ START_TEST(same_bits_in_every_build)
         uint32_t idx[3 * T];
         size_t size = tbn_vertex_tangents_scratch_size(V), i;
         void *scratch = malloc(size);
-        tbn_mesh mesh;
+        test_mesh g = { V, 3 * T, p, n, uv, idx };
+        tbn_mesh mesh = view(&g);
         ck_assert(scratch != NULL);
         for (i = 0; i < 3 * V; i++) {
             p[i] = test_hostile_float(&rng, emin, emax);
@@ -894,13 +895,6 @@ START_TEST(same_bits_in_every_build)
             uv[i] = c % 2 == 0 ? (float)test_rand_unit(&rng) : test_hostile_float(&rng, -12, 2);
         for (i = 0; i < 3 * T; i++)
             idx[i] = (uint32_t)(test_rand_next(&rng) % V);
-        memset(&mesh, 0, sizeof mesh);
-        mesh.positions = p;
-        mesh.normals = n;
-        mesh.texcoords = uv;
-        mesh.vertex_count = V;
-        mesh.indices = idx;
-        mesh.index_count = 3 * T;
         ASSERT_STATUS(tbn_vertex_tangents(&mesh, w, out, scratch, size), TBN_OK);
         got = test_hash_words(got, out, 4 * V);
         free(scratch);
