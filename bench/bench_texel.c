@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "internal.h"
+#include "texel_internal.h"
 
 typedef struct texel_case {
     tbn_mesh mesh;
@@ -38,6 +39,18 @@ static void to_tangent_rows(texel_case *c, uint32_t row_begin, uint32_t row_end)
 {
     (void)tbn_object_to_tangent_map(&c->surface, c->texels, &c->object, TBN_GREEN_UP, &c->tangent, row_begin,
                                     row_end);
+}
+
+static void to_object_rows(texel_case *c, uint32_t row_begin, uint32_t row_end)
+{
+    (void)tbn_tangent_to_object_map(&c->surface, c->texels, &c->tangent, TBN_GREEN_UP, &c->object, row_begin,
+                                    row_end);
+}
+
+static void to_object_scalar_rows(texel_case *c, uint32_t row_begin, uint32_t row_end)
+{
+    (void)tbni_space_map_at(TBNI_LEVEL_SCALAR, false, &c->surface, c->texels, &c->tangent, TBN_GREEN_UP, &c->object,
+                            row_begin, row_end);
 }
 
 static void *run_part(void *arg)
@@ -84,6 +97,20 @@ static void run_to_tangent(void *arg)
     texel_case *c = (texel_case *)arg;
     run_rows(c, to_tangent_rows);
     bench_sink(c->tangent.pixels, (size_t)c->side * c->side * 4);
+}
+
+static void run_to_object(void *arg)
+{
+    texel_case *c = (texel_case *)arg;
+    run_rows(c, to_object_rows);
+    bench_sink(c->object.pixels, (size_t)c->side * c->side * 4);
+}
+
+static void run_to_object_scalar(void *arg)
+{
+    texel_case *c = (texel_case *)arg;
+    run_rows(c, to_object_scalar_rows);
+    bench_sink(c->object.pixels, (size_t)c->side * c->side * 4);
 }
 
 /* cells x cells quads of a gently curved height field, inner vertices
@@ -152,7 +179,8 @@ void bench_texel(bench_ctx *ctx)
     float *tangents;
     void *scratch;
     int want_map = bench_selected(ctx, "texel/map"), want_space = bench_selected(ctx, "texel/object-to-tangent");
-    if (!want_map && !want_space)
+    int want_back = bench_selected(ctx, "texel/tangent-to-object");
+    if (!want_map && !want_space && !want_back)
         return;
     memset(&c, 0, sizeof c);
     if (bench_quick(ctx)) {
@@ -190,7 +218,7 @@ void bench_texel(bench_ctx *ctx)
         covered += c.texels[i].triangle != TBN_NO_TRIANGLE;
     bench_check(ctx, covered == count, "texel/map: a watertight layout covers every texel once");
 
-    if (want_space) {
+    if (want_space || want_back) {
         scratch_size = tbn_mikk_scratch_size(&c.mesh);
         scratch = bench_alloc(scratch_size);
         tangents = (float *)bench_alloc(c.mesh.index_count * 4 * sizeof(float));
@@ -215,11 +243,15 @@ void bench_texel(bench_ctx *ctx)
             px[2] = (unsigned char)lround((0.5 * z + 0.5) * 255.0);
             px[3] = 255;
         }
-        row.group = "texel/object-to-tangent";
         snprintf(label, sizeof label, "%u^2 rgba8 mikk", c.side);
         row.bytes = (double)(count * (4 + 4 + sizeof(tbn_texel)));
-        bench_memcpy(ctx, row.group, label, (double)count, "texel", count * (4 + 4 + sizeof(tbn_texel)));
         c.threads = 1;
+        if (!want_space)
+            run_to_tangent(&c);
+    }
+    if (want_space) {
+        row.group = "texel/object-to-tangent";
+        bench_memcpy(ctx, row.group, label, (double)count, "texel", count * (4 + 4 + sizeof(tbn_texel)));
         row.candidate = "libtbn";
         bench_run(ctx, &row, run_to_tangent, &c);
         bench_check(ctx, ((unsigned char *)c.tangent.pixels)[4 * (count / 2) + 3] == 255,
@@ -231,6 +263,22 @@ void bench_texel(bench_ctx *ctx)
         bench_check(ctx, ((unsigned char *)c.tangent.pixels)[4 * (count / 2) + 3] == 255 &&
                              ((unsigned char *)c.tangent.pixels)[4 * (count - 1) + 3] == 255,
                     "texel/object-to-tangent: both halves written on two threads");
+    }
+    if (want_back) {
+        /* Back from the tangent-space map just made. */
+        unsigned char *object = (unsigned char *)c.object.pixels;
+        row.group = "texel/tangent-to-object";
+        bench_memcpy(ctx, row.group, label, (double)count, "texel", count * (4 + 4 + sizeof(tbn_texel)));
+        c.threads = 1;
+        row.candidate = "libtbn";
+        memset(object, 0, count * 4);
+        bench_run(ctx, &row, run_to_object, &c);
+        bench_check(ctx, object[4 * (count / 2) + 3] == 255 && object[4 * (count - 1) + 3] == 255,
+                    "texel/tangent-to-object: covered texels written");
+        row.candidate = "libtbn-scalar";
+        bench_run(ctx, &row, run_to_object_scalar, &c);
+    }
+    if (want_space || want_back) {
         bench_free(c.object.pixels);
         bench_free(c.tangent.pixels);
         bench_free(tangents);

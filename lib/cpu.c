@@ -54,7 +54,7 @@ const char *tbni_simd_name(void)
         tbni_level_have(TBNI_LEVEL_BEST) != TBNI_LEVEL_AVX512)
         return "avx2+fma (avx512f present, not used: it runs 512-bit operations in halves; sse2 baseline)";
     switch (tbni_level_have(TBNI_LEVEL_BEST)) {
-    case TBNI_LEVEL_AVX512: return "avx2+fma, avx512f for height maps, mip levels, blends and object-to-tangent maps (sse2 baseline)";
+    case TBNI_LEVEL_AVX512: return "avx2+fma, avx512f for height maps, mip levels, blends and normal-map space conversions (sse2 baseline)";
     case TBNI_LEVEL_AVX2: return "avx2+fma (sse2 baseline)";
     case TBNI_LEVEL_SSE2: return "sse2";
     default: return "scalar";

@@ -281,6 +281,33 @@ static bool finite_vec(const double v[3])
     return isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
 }
 
+/* x T + y B + z N through frame, not normalised, for tangent-space texel v
+ * (its y times green first); +Z for a non-finite or zero texel. */
+static void object_direction(const float frame[9], double green, double v[3], double d[3])
+{
+    int k;
+    v[1] *= green;
+    if (!finite_vec(v) || (v[0] == 0.0 && v[1] == 0.0 && v[2] == 0.0)) {
+        v[0] = 0.0;
+        v[1] = 0.0;
+        v[2] = 1.0;
+    }
+    for (k = 0; k < 3; k++)
+        d[k] = (double)frame[k] * v[0] + (double)frame[3 + k] * v[1] + (double)frame[6 + k] * v[2];
+}
+
+/* The normalised d narrowed (ok) or, where d could not be normalised, the
+ * frame's N. */
+static void object_narrow(bool ok, double d[3], const float frame[9], float out[3])
+{
+    if (ok) {
+        tbni_narrow3(d, out);
+    } else {
+        tbni_widen3(frame + 6, d);
+        narrow_or_z(d, out);
+    }
+}
+
 typedef uint32_t (*space_kernel_fn)(const tbni_space_lanes *, size_t, tbni_space_out *);
 
 typedef struct space_job {
@@ -292,8 +319,9 @@ typedef struct space_job {
     tbn_format src_format, dst_format;
     uint32_t width;
     double green; /* -1 for TBN_GREEN_UP: the stored y is -y */
-    /* The MikkTSpace-frame kernel of an object-to-tangent conversion, or
-     * NULL for the reference alone. */
+    bool to_tangent;
+    /* The MikkTSpace-frame kernel of the conversion's direction, or NULL
+     * for the reference alone. */
     space_kernel_fn kernel;
 } space_job;
 
@@ -395,8 +423,8 @@ static void kernel_corners(const tbni_surface *s, size_t tri, double out[TBNI_SP
     }
 }
 
-/* One block of an object-to-tangent conversion through the MikkTSpace
- * frame on the kernel, written to dst: the texels read and their triangles'
+/* One block of a conversion through the MikkTSpace frame on the kernel,
+ * written to dst: the texels read and their triangles'
  * corners gathered here, the rest in the kernel's lanes (the block padded
  * to whole loop steps with copies of its last texel, which keeps the slots
  * in order), and the texels the kernel leaves, through the reference. */
@@ -483,10 +511,11 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
             for (k = 0; k < 3; k++)
                 out[k] = res.f[k][i];
         } else {
-            if ((nonfinite >> i) & 1) {
+            if (job->to_tangent && ((nonfinite >> i) & 1)) {
                 out[0] = 0.0f;
                 out[1] = 0.0f;
                 out[2] = 1.0f;
+                out[1] *= (float)job->green;
             } else {
                 const tbn_texel *t = &row[col[i]];
                 float frame[9];
@@ -496,11 +525,16 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
                     tbni_surface_corners(&job->surface, *last, corners);
                 }
                 (void)invertible_frame(corners, job->surface.pixel_frame, t->b1, t->b2, frame, bn, &det);
-                tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v); /* finite here */
-                solve_direction(frame, bn, det, v, dir);
-                narrow_or_z(dir, out);
+                tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v);
+                if (job->to_tangent) {
+                    solve_direction(frame, bn, det, v, dir); /* v is finite here */
+                    narrow_or_z(dir, out);
+                    out[1] *= (float)job->green;
+                } else {
+                    object_direction(frame, job->green, v, dir);
+                    object_narrow(tbni_normalize_fast_d(dir), dir, frame, out);
+                }
             }
-            out[1] *= (float)job->green;
         }
         tbni_write_texel(px, job->dst_format, out);
     }
@@ -525,7 +559,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
             for (; c < job->width && n < SPACE_BLOCK; c++)
                 if (row[c].triangle != TBN_NO_TRIANGLE)
                     col[n++] = c;
-            if (to_tangent && job->kernel) {
+            if (job->kernel) {
                 mikk_block(job, row, src, dst, col, n, &corners, &last);
                 continue;
             }
@@ -564,27 +598,12 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
                 /* x T + y B + z N normalised; where that vector is zero,
                  * the frame's N; +Z for a non-finite texel. */
                 for (i = 0; i < n; i++) {
-                    int k;
-                    v[i][1] *= job->green;
-                    if (!finite_vec(v[i]) || (v[i][0] == 0.0 && v[i][1] == 0.0 && v[i][2] == 0.0)) {
-                        v[i][0] = 0.0;
-                        v[i][1] = 0.0;
-                        v[i][2] = 1.0;
-                    }
-                    for (k = 0; k < 3; k++)
-                        d[i][k] = (double)frame[i][k] * v[i][0] + (double)frame[i][3 + k] * v[i][1] +
-                                  (double)frame[i][6 + k] * v[i][2];
+                    object_direction(frame[i], job->green, v[i], d[i]);
                     ok[i] = true;
                 }
                 normalize_block(d, ok, n);
-                for (i = 0; i < n; i++) {
-                    if (ok[i]) {
-                        tbni_narrow3(d[i], out[i]);
-                    } else {
-                        tbni_widen3(frame[i] + 6, d[i]);
-                        narrow_or_z(d[i], out[i]);
-                    }
-                }
+                for (i = 0; i < n; i++)
+                    object_narrow(ok[i], d[i], frame[i], out[i]);
             }
             for (i = 0; i < n; i++)
                 tbni_write_texel(dst + col[i] * job->dst_bytes, job->dst_format, out[i]);
@@ -592,17 +611,17 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
     }
 }
 
-static space_kernel_fn space_kernel_at(tbni_level level)
+static space_kernel_fn space_kernel_at(tbni_level level, bool to_tangent)
 {
     switch (tbni_level_have(level)) {
 #if defined(TBNI_AVX512)
-    case TBNI_LEVEL_AVX512: return tbni_space_mikk_kernel_avx512;
+    case TBNI_LEVEL_AVX512: return to_tangent ? tbni_space_mikk_kernel_avx512 : tbni_space_mikk_object_kernel_avx512;
 #endif
 #if defined(TBNI_AVX2)
-    case TBNI_LEVEL_AVX2: return tbni_space_mikk_kernel_avx2;
+    case TBNI_LEVEL_AVX2: return to_tangent ? tbni_space_mikk_kernel_avx2 : tbni_space_mikk_object_kernel_avx2;
 #endif
 #if defined(TBNI_SSE2)
-    case TBNI_LEVEL_SSE2: return tbni_space_mikk_kernel_sse2;
+    case TBNI_LEVEL_SSE2: return to_tangent ? tbni_space_mikk_kernel_sse2 : tbni_space_mikk_object_kernel_sse2;
 #endif
     default: return NULL;
     }
@@ -616,7 +635,8 @@ tbn_status tbni_space_map_at(tbni_level level, bool to_tangent, const tbn_surfac
     tbn_status status = prepare(level, surface, texels, src, to_tangent, green, dst, row_begin, row_end, &job);
     if (status != TBN_OK)
         return status;
-    job.kernel = to_tangent && job.surface.pixel_frame == TBN_PIXEL_MIKK ? space_kernel_at(level) : NULL;
+    job.to_tangent = to_tangent;
+    job.kernel = job.surface.pixel_frame == TBN_PIXEL_MIKK ? space_kernel_at(level, to_tangent) : NULL;
     run(&job, to_tangent, row_begin, row_end);
     return TBN_OK;
 }

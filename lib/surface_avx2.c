@@ -1,4 +1,4 @@
-/* The object-to-tangent conversion kernel on AVX2, eight texels a loop step
+/* The normal-map space conversion kernels on AVX2, eight texels a loop step
  * (lib/surface_body.h over lib/simd_avx2.h). */
 #include "texel_internal.h"
 

@@ -1,5 +1,5 @@
-/* The object-to-tangent conversion kernel on AVX-512F, sixteen texels a loop
- * step (lib/surface_body.h over lib/simd_avx512.h). */
+/* The normal-map space conversion kernels on AVX-512F, sixteen texels a
+ * loop step (lib/surface_body.h over lib/simd_avx512.h). */
 #include "texel_internal.h"
 
 #include <float.h>

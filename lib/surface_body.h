@@ -1,6 +1,6 @@
 /*
- * The kernel of the object-to-tangent conversion through the MikkTSpace
- * pixel frame, written once over the kernel vocabulary and included by
+ * The kernels of the conversions through the MikkTSpace pixel frame, both
+ * ways, written once over the kernel vocabulary and included by
  * surface_sse2.c, surface_avx2.c and surface_avx512.c. A double vector holds
  * W / 2 texels and a loop step two of them, W texels, so that the narrowed
  * results fill a float vector for the quantiser. Each lane repeats
@@ -8,7 +8,8 @@
  * tbni_read_texel does (other formats arrive decoded), the corners
  * interpolated (tbni_interpolate at w = (1 - b1 - b2, b1, b2)), the frame
  * rows rounded to float (B = w (N x T) from the rounded N, T and w), the
- * invertibility test, Cramer's rule with the determinant's sign,
+ * invertibility test, then to tangent space Cramer's rule with the
+ * determinant's sign, or to object space x T + y B + z N, then
  * tbni_normalize_fast_d, the narrowing to float and tbni_write_texel's
  * RGBA8 quantiser. Lanes where the reference would leave that path (a
  * non-finite or singular frame, a length out of the fast range) are marked
@@ -93,7 +94,12 @@ typedef struct k_cofactors {
     double c[9][TBNI_SPACE_BLOCK], sign[TBNI_SPACE_BLOCK];
 } k_cofactors;
 
-/* The solved directions before normalisation, their squared lengths (1
+/* The bitangent rows B = w (N x T), rounded to float. */
+typedef struct k_bitangents {
+    double b[3][TBNI_SPACE_BLOCK];
+} k_bitangents;
+
+/* The directions before normalisation, their squared lengths (1
  * where the lane is redone, so that the root stays finite) and the lanes
  * kept to the fast path. */
 typedef struct k_dirs {
@@ -118,56 +124,70 @@ KFN_LOOP void k_frame_rows(const tbni_space_lanes *in, size_t i, k_rows *rows)
 
 #define ROW(a) D_LOADU(rows->a + i)
 
-/* The cofactors of lanes i .. i + DL - 1 and frame_invertible's verdict,
- * into dirs->good. */
-KFN_LOOP void k_frame_cofactors(const k_rows *rows, size_t i, k_cofactors *cof, k_dirs *dirs)
+/* The frame of lanes i .. i + DL - 1: the bitangent row b, N x T (the
+ * bitangent before w and rounding, and the solve's second cofactor row),
+ * B x N (its first) and the determinant T . (B x N), with
+ * frame_invertible's verdict in dirs->good. */
+KFN void k_frame(const k_rows *rows, size_t i, vd b[3], vd nt[3], vd bn[3], vd *det, k_dirs *dirs)
 {
     vd nx = ROW(n[0]), ny = ROW(n[1]), nz = ROW(n[2]), tx = ROW(t[0]), ty = ROW(t[1]), tz = ROW(t[2]);
     vd wr = ROW(t[3]);
-    vd bx, by, bz, bnx, bny, bnz, det, scale, good, c2x, c2y, c2z, c3x, c3y, c3z;
-    /* N x T: the bitangent before w and rounding, and the second cofactor
-     * row, from the same rounded rows. */
-    k_cross(nx, ny, nz, tx, ty, tz, &c2x, &c2y, &c2z);
-    bx = D_ROUND_F(D_MUL(wr, c2x));
-    by = D_ROUND_F(D_MUL(wr, c2y));
-    bz = D_ROUND_F(D_MUL(wr, c2z));
+    vd scale, good;
+    k_cross(nx, ny, nz, tx, ty, tz, &nt[0], &nt[1], &nt[2]);
+    b[0] = D_ROUND_F(D_MUL(wr, nt[0]));
+    b[1] = D_ROUND_F(D_MUL(wr, nt[1]));
+    b[2] = D_ROUND_F(D_MUL(wr, nt[2]));
     /* frame_invertible. surface_eval's test that every row is finite
      * needs no lanes of its own: a non-finite row makes the product of
      * the squared lengths infinite or NaN, which fails the comparison
      * below, so such a lane is redone either way. */
-    k_cross(bx, by, bz, nx, ny, nz, &bnx, &bny, &bnz);
-    det = k_dot(tx, ty, tz, bnx, bny, bnz);
-    scale = D_MUL(D_MUL(k_dot_floats(tx, ty, tz, tx, ty, tz), k_dot_floats(bx, by, bz, bx, by, bz)),
+    k_cross(b[0], b[1], b[2], nx, ny, nz, &bn[0], &bn[1], &bn[2]);
+    *det = k_dot(tx, ty, tz, bn[0], bn[1], bn[2]);
+    scale = D_MUL(D_MUL(k_dot_floats(tx, ty, tz, tx, ty, tz), k_dot_floats(b[0], b[1], b[2], b[0], b[1], b[2])),
                   k_dot_floats(nx, ny, nz, nx, ny, nz));
-    good = D_AND(D_CMPLT(D_MUL(D_SET1(0x1p-40), scale), D_MUL(det, det)), D_CMPLE(k_abs(det), D_SET1(DBL_MAX)));
-    k_cross(tx, ty, tz, bx, by, bz, &c3x, &c3y, &c3z);
+    good = D_AND(D_CMPLT(D_MUL(D_SET1(0x1p-40), scale), D_MUL(*det, *det)), D_CMPLE(k_abs(*det), D_SET1(DBL_MAX)));
+    dirs->good |= (unsigned)D_MOVEMASK(good) << i;
+}
+
+/* The cofactors of lanes i .. i + DL - 1 and frame_invertible's verdict,
+ * into dirs->good. */
+KFN_LOOP void k_frame_cofactors(const k_rows *rows, size_t i, k_cofactors *cof, k_dirs *dirs)
+{
+    vd b[3], nt[3], bn[3], det, c3x, c3y, c3z;
+    int k;
+    k_frame(rows, i, b, nt, bn, &det, dirs);
+    k_cross(ROW(t[0]), ROW(t[1]), ROW(t[2]), b[0], b[1], b[2], &c3x, &c3y, &c3z);
     /* det < 0 ? -1 : 1, as 1 with the compare's sign bit. */
     D_STOREU(cof->sign + i, D_OR(D_SET1(1.0), D_AND(D_CMPLT(det, D_ZERO()), D_SET1(-0.0))));
-    D_STOREU(cof->c[0] + i, bnx);
-    D_STOREU(cof->c[1] + i, bny);
-    D_STOREU(cof->c[2] + i, bnz);
-    D_STOREU(cof->c[3] + i, c2x);
-    D_STOREU(cof->c[4] + i, c2y);
-    D_STOREU(cof->c[5] + i, c2z);
+    for (k = 0; k < 3; k++) {
+        D_STOREU(cof->c[k] + i, bn[k]);
+        D_STOREU(cof->c[3 + k] + i, nt[k]);
+    }
     D_STOREU(cof->c[6] + i, c3x);
     D_STOREU(cof->c[7] + i, c3y);
     D_STOREU(cof->c[8] + i, c3z);
-    dirs->good |= (unsigned)D_MOVEMASK(good) << i;
+}
+
+/* The bitangent rows of lanes i .. i + DL - 1 and frame_invertible's
+ * verdict, into dirs->good. */
+KFN_LOOP void k_frame_bitangents(const k_rows *rows, size_t i, k_bitangents *out, k_dirs *dirs)
+{
+    vd b[3], nt[3], bn[3], det;
+    k_frame(rows, i, b, nt, bn, &det, dirs);
+    D_STOREU(out->b[0] + i, b[0]);
+    D_STOREU(out->b[1] + i, b[1]);
+    D_STOREU(out->b[2] + i, b[2]);
 }
 
 #undef ROW
 #define COF(k) D_LOADU(cof->c[k] + i)
 
-/* solve_direction for lanes i .. i + DL - 1 of object-space vector v, into
- * dirs, with tbni_normalize_fast_d's fast range taken out of dirs->good. */
-KFN_LOOP void k_solve(const k_cofactors *cof, size_t i, vd vx, vd vy, vd vz, k_dirs *dirs)
+/* Direction (x, y, z) of lanes i .. i + DL - 1 into dirs, with
+ * tbni_normalize_fast_d's fast range taken out of dirs->good. */
+KFN void k_store_dir(vd x, vd y, vd z, size_t i, k_dirs *dirs)
 {
-    vd sign = D_LOADU(cof->sign + i), x, y, z, l2, good;
-    x = D_MUL(sign, k_dot(vx, vy, vz, COF(0), COF(1), COF(2)));
-    y = D_MUL(sign, k_dot(vx, vy, vz, COF(3), COF(4), COF(5)));
-    z = D_MUL(sign, k_dot(vx, vy, vz, COF(6), COF(7), COF(8)));
-    l2 = k_dot(x, y, z, x, y, z);
-    good = D_AND(D_CMPLT(D_SET1(1e-280), l2), D_CMPLT(l2, D_SET1(1e280)));
+    vd l2 = k_dot(x, y, z, x, y, z);
+    vd good = D_AND(D_CMPLT(D_SET1(1e-280), l2), D_CMPLT(l2, D_SET1(1e280)));
     D_STOREU(dirs->x + i, x);
     D_STOREU(dirs->y + i, y);
     D_STOREU(dirs->z + i, z);
@@ -175,6 +195,43 @@ KFN_LOOP void k_solve(const k_cofactors *cof, size_t i, vd vx, vd vy, vd vz, k_d
     dirs->good &= ~((~(unsigned)D_MOVEMASK(good) & ((1u << DL) - 1u)) << i);
 }
 
+/* solve_direction for lanes i .. i + DL - 1 of object-space vector v, into
+ * dirs. */
+KFN_LOOP void k_solve(const k_cofactors *cof, size_t i, vd vx, vd vy, vd vz, k_dirs *dirs)
+{
+    vd sign = D_LOADU(cof->sign + i);
+    k_store_dir(D_MUL(sign, k_dot(vx, vy, vz, COF(0), COF(1), COF(2))),
+                D_MUL(sign, k_dot(vx, vy, vz, COF(3), COF(4), COF(5))),
+                D_MUL(sign, k_dot(vx, vy, vz, COF(6), COF(7), COF(8))), i, dirs);
+}
+
+#undef COF
+#define ROW(a) D_LOADU(rows->a + i)
+#define BIT(k) D_LOADU(bt->b[k] + i)
+
+/* x T + y B + z N for lanes i .. i + DL - 1 of tangent-space vector v,
+ * summed left to right as the reference's object_direction does, into
+ * dirs. */
+KFN_LOOP void k_combine(const k_rows *rows, const k_bitangents *bt, size_t i, vd vx, vd vy, vd vz, k_dirs *dirs)
+{
+    k_store_dir(D_ADD(D_ADD(D_MUL(ROW(t[0]), vx), D_MUL(BIT(0), vy)), D_MUL(ROW(n[0]), vz)),
+                D_ADD(D_ADD(D_MUL(ROW(t[1]), vx), D_MUL(BIT(1), vy)), D_MUL(ROW(n[1]), vz)),
+                D_ADD(D_ADD(D_MUL(ROW(t[2]), vx), D_MUL(BIT(2), vy)), D_MUL(ROW(n[2]), vz)), i, dirs);
+}
+
+#undef BIT
+#undef ROW
+
+/* The 8-bit RGB texels of lanes i .. i + W - 1 decoded as
+ * tbni_signed_from_unorm does, c (2 / 255) - 1 in float. */
+KFN void k_decode8(const tbni_space_lanes *in, size_t i, vf *x, vf *y, vf *z)
+{
+    vi t = I_LOADU(in->texel + i), byte = I_SET1(255);
+    vf scale = F_SET1(2.0f / 255.0f), one = F_SET1(1.0f);
+    *x = F_SUB(F_MUL(I_CVT(I_AND(t, byte)), scale), one);
+    *y = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 8), byte)), scale), one);
+    *z = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 16), byte)), scale), one);
+}
 #undef COF
 
 /* Lanes i .. i + DL - 1 of dirs normalised as tbni_normalize_fast_d does. */
@@ -184,6 +241,37 @@ KFN_LOOP void k_normalize(const k_dirs *dirs, size_t i, vd *x, vd *y, vd *z)
     *x = D_MUL(D_LOADU(dirs->x + i), inv);
     *y = D_MUL(D_LOADU(dirs->y + i), inv);
     *z = D_MUL(D_LOADU(dirs->z + i), inv);
+}
+
+/* Lanes i .. i + W - 1 of dirs normalised, narrowed as the reference's
+ * (float) casts round, y times green (+-1, an exact product), into out, and
+ * quantised to RGBA8. */
+KFN_LOOP void k_finish(const k_dirs *dirs, size_t i, float green, tbni_space_out *out)
+{
+    vd xl, yl, zl, xh, yh, zh;
+    vf x, y, z;
+    vi px;
+    k_normalize(dirs, i, &xl, &yl, &zl);
+    k_normalize(dirs, i + DL, &xh, &yh, &zh);
+    x = v_d_to_f(xl, xh);
+    y = F_MUL(v_d_to_f(yl, yh), F_SET1(green));
+    z = v_d_to_f(zl, zh);
+    F_STOREU(out->f[0] + i, x);
+    F_STOREU(out->f[1] + i, y);
+    F_STOREU(out->f[2] + i, z);
+    /* The components of a vector normalised in double and rounded to
+     * float lie in [-1, 1], the range v_unorm_of_unit is exact over. */
+    px = I_OR(I_OR(v_unorm_of_unit(x, 255.0f), I_SLLI(v_unorm_of_unit(y, 255.0f), 8)),
+              I_OR(I_SLLI(v_unorm_of_unit(z, 255.0f), 16), I_SET1(-16777216))); /* alpha 255 */
+    I_STOREU(out->rgba8 + i, px);
+}
+
+/* The lanes of a block the kernel leaves to the reference: those dirs.good
+ * leaves out, and those past its whole loop steps. count is at most 32 =
+ * TBNI_SPACE_BLOCK bits. */
+KFN uint32_t k_redo(const k_dirs *dirs, size_t count)
+{
+    return ~(uint32_t)dirs->good & (uint32_t)(((uint64_t)1 << count) - 1u);
 }
 
 KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out)
@@ -201,12 +289,8 @@ KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, si
         k_frame_cofactors(&rows, i, &cof, &dirs);
     for (i = 0; i < steps; i += W) {
         if (in->packed) {
-            /* tbni_signed_from_unorm's c (2 / 255) - 1 in float. */
-            vi t = I_LOADU(in->texel + i), byte = I_SET1(255);
-            vf scale = F_SET1(2.0f / 255.0f), one = F_SET1(1.0f);
-            vf x = F_SUB(F_MUL(I_CVT(I_AND(t, byte)), scale), one);
-            vf y = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 8), byte)), scale), one);
-            vf z = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 16), byte)), scale), one);
+            vf x, y, z;
+            k_decode8(in, i, &x, &y, &z);
             k_solve(&cof, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &dirs);
             k_solve(&cof, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &dirs);
         } else {
@@ -215,28 +299,43 @@ KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, si
                     D_LOADU(in->v[2] + i + DL), &dirs);
         }
     }
+    for (i = 0; i < steps; i += W)
+        k_finish(&dirs, i, in->green, out);
+    return k_redo(&dirs, count);
+}
+
+KFN_EXPORT uint32_t KNAME(tbni_space_mikk_object_kernel)(const tbni_space_lanes *in, size_t count,
+                                                         tbni_space_out *out)
+{
+    k_dirs dirs;
+    k_rows rows;
+    k_bitangents bt;
+    size_t steps = count - count % W, i;
+    dirs.good = 0;
+    for (i = 0; i < steps; i += DL)
+        k_frame_rows(in, i, &rows);
+    for (i = 0; i < steps; i += DL)
+        k_frame_bitangents(&rows, i, &bt, &dirs);
     for (i = 0; i < steps; i += W) {
-        vd xl, yl, zl, xh, yh, zh;
-        vf x, y, z;
-        vi px;
-        k_normalize(&dirs, i, &xl, &yl, &zl);
-        k_normalize(&dirs, i + DL, &xh, &yh, &zh);
-        /* Narrowed as the reference's (float) casts round; the green
-         * factor is +-1, so its product is exact. */
-        x = v_d_to_f(xl, xh);
-        y = F_MUL(v_d_to_f(yl, yh), F_SET1(in->green));
-        z = v_d_to_f(zl, zh);
-        F_STOREU(out->f[0] + i, x);
-        F_STOREU(out->f[1] + i, y);
-        F_STOREU(out->f[2] + i, z);
-        /* The components of a vector normalised in double and rounded to
-         * float lie in [-1, 1], the range v_unorm_of_unit is exact over. */
-        px = I_OR(I_OR(v_unorm_of_unit(x, 255.0f), I_SLLI(v_unorm_of_unit(y, 255.0f), 8)),
-                  I_OR(I_SLLI(v_unorm_of_unit(z, 255.0f), 16), I_SET1(-16777216))); /* alpha 255 */
-        I_STOREU(out->rgba8 + i, px);
+        /* The texel's y times green first, as object_direction takes it:
+         * a product by +-1, exact in float and in double alike. */
+        if (in->packed) {
+            vf x, y, z;
+            k_decode8(in, i, &x, &y, &z);
+            y = F_MUL(y, F_SET1(in->green));
+            k_combine(&rows, &bt, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &dirs);
+            k_combine(&rows, &bt, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &dirs);
+        } else {
+            vd green = D_SET1((double)in->green);
+            k_combine(&rows, &bt, i, D_LOADU(in->v[0] + i), D_MUL(D_LOADU(in->v[1] + i), green),
+                      D_LOADU(in->v[2] + i), &dirs);
+            k_combine(&rows, &bt, i + DL, D_LOADU(in->v[0] + i + DL), D_MUL(D_LOADU(in->v[1] + i + DL), green),
+                      D_LOADU(in->v[2] + i + DL), &dirs);
+        }
     }
-    /* count is at most 32 = TBNI_SPACE_BLOCK bits. */
-    return ~(uint32_t)dirs.good & (uint32_t)(((uint64_t)1 << count) - 1u);
+    for (i = 0; i < steps; i += W)
+        k_finish(&dirs, i, 1.0f, out);
+    return k_redo(&dirs, count);
 }
 
 #undef DL

@@ -1,4 +1,4 @@
-/* The object-to-tangent conversion kernel on SSE2, four texels a loop step
+/* The normal-map space conversion kernels on SSE2, four texels a loop step
  * (lib/surface_body.h over lib/simd_sse2.h). */
 #include "texel_internal.h"
 

@@ -166,7 +166,7 @@ _Static_assert(sizeof(tbn_texel) == 3 * sizeof(uint32_t), "the check's kernels r
 tbn_status tbni_texel_map_at(tbni_level level, const tbn_mesh *mesh, uint32_t width, uint32_t height,
                              uint32_t row_begin, uint32_t row_end, tbn_texel *texels);
 
-/* ---- The object-to-tangent conversion, shared with its kernels ---- */
+/* ---- The conversions through the MikkTSpace frame, shared with their kernels ---- */
 
 /* Texels converted a block at a time, and the most texels a kernel takes a
  * loop step (AVX-512's sixteen float lanes, two vectors of eight doubles):
@@ -185,8 +185,9 @@ _Static_assert(TBNI_SPACE_BLOCK <= 32, "a block's redo lanes are the bits of a u
  * texel's triangle (as a float; slots never decrease along a block), and
  * the object-space vector: with packed, an 8-bit RGB texel, red in the low
  * byte, which the kernel decodes as tbni_read_texel does; otherwise v,
- * finite. Then the slots' corner values, and the green factor the output's
- * y is multiplied by. */
+ * finite. Then the slots' corner values, and the green factor: the output's
+ * y is multiplied by it on the way to tangent space, the texel's y on the
+ * way to object space. */
 typedef struct tbni_space_lanes {
     float b1[TBNI_SPACE_BLOCK], b2[TBNI_SPACE_BLOCK], slot[TBNI_SPACE_BLOCK];
     double v[3][TBNI_SPACE_BLOCK];
@@ -196,24 +197,26 @@ typedef struct tbni_space_lanes {
     bool packed;
 } tbni_space_lanes;
 
-/* A block's results: the tangent-space direction as the reference narrows
- * it (y times green), and that direction as an RGBA8 texel, x in the low
- * byte. */
+/* A block's results: the direction as the reference narrows it (in
+ * tangent space, y times green), and that direction as an RGBA8 texel, x in
+ * the low byte. */
 typedef struct tbni_space_out {
     float f[3][TBNI_SPACE_BLOCK];
     uint32_t rgba8[TBNI_SPACE_BLOCK];
 } tbni_space_out;
 
-/* Texels [0, count) of a block taken to tangent space through the
- * MikkTSpace pixel frame, as the reference computes them (corner
- * interpolation, frame, solve, tbni_normalize_fast_d, narrowing, the RGBA8
- * quantiser); bit i of the result is set where the reference leaves that
- * path (a non-finite or singular frame, a length outside
- * tbni_normalize_fast_d's fast range), whose out is then meaningless.
- * count is at most TBNI_SPACE_BLOCK and a multiple of TBNI_SPACE_LANES_MAX
- * (lanes past the kernel's whole vectors would be marked to redo). */
-#define TBNI_SPACE_KERNELS(isa) \
-    uint32_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out);
+/* Texels [0, count) of a block taken to tangent space (..._kernel) or to
+ * object space (..._object_kernel) through the MikkTSpace pixel frame, as
+ * the reference computes them (corner interpolation, frame, the solve or
+ * x T + y B + z N, tbni_normalize_fast_d, narrowing, the RGBA8 quantiser);
+ * bit i of the result is set where the reference leaves that path (a
+ * non-finite or singular frame, a length outside tbni_normalize_fast_d's
+ * fast range), whose out is then meaningless. count is at most
+ * TBNI_SPACE_BLOCK and a multiple of TBNI_SPACE_LANES_MAX (lanes past the
+ * kernel's whole vectors would be marked to redo). */
+#define TBNI_SPACE_KERNELS(isa)                                                                                   \
+    uint32_t tbni_space_mikk_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out);         \
+    uint32_t tbni_space_mikk_object_kernel_##isa(const tbni_space_lanes *in, size_t count, tbni_space_out *out);
 #if defined(TBNI_SSE2)
 TBNI_SPACE_KERNELS(sse2)
 #endif

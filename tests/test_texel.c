@@ -1668,14 +1668,14 @@ START_TEST(no_nan_for_finite_input)
 }
 END_TEST
 
-/* Every level's object-to-tangent kernels write the scalar reference's bytes,
+/* Every level's kernels write the scalar reference's bytes, both ways,
  * through the MikkTSpace frame and the others, on the test meshes and on
  * hostile frames (zero, parallel and huge normals and tangents) with NaN,
  * infinite, zero and huge texels, in every format. */
-/* An object-space map for the kernel comparisons: RGB32F random vectors
+/* A source map for the kernel comparisons: RGB32F random vectors
  * with zero, huge and non-finite ones among them; 8-bit maps every code,
  * the alpha byte (which is not read) too. */
-static void object_fill(tbn_image *obj, uint64_t *rng)
+static void source_fill(tbn_image *obj, uint64_t *rng)
 {
     size_t i, count = (size_t)obj->width * obj->height;
     if (obj->format != TBN_FORMAT_RGB32F) {
@@ -1701,15 +1701,18 @@ static void object_fill(tbn_image *obj, uint64_t *rng)
 START_TEST(space_kernels_match_scalar)
 {
     enum { N = 61 };
-    static const tbn_format formats[] = { TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8, TBN_FORMAT_RG16, TBN_FORMAT_RGB32F };
     /* The kernels decode 8-bit RGB sources themselves, the others arrive
      * decoded. */
-    static const tbn_format sources[] = { TBN_FORMAT_RGB32F, TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8 };
+    static const tbn_format object_formats[] = { TBN_FORMAT_RGB32F, TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8 };
+    static const tbn_format normal_formats[] = { TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8, TBN_FORMAT_RG16,
+                                                 TBN_FORMAT_RGB32F };
+    enum { OBJECTS = sizeof object_formats / sizeof object_formats[0],
+           NORMALS = sizeof normal_formats / sizeof normal_formats[0] };
     test_mesh m;
     float *tangents;
     tbn_texel *t;
     uint64_t rng = 1234 + (uint64_t)_i;
-    int pf, f, level, green, sf;
+    int pf, f, level, green, sf, way;
     if (_i == 0) {
         sphere_mesh(&m, 24, 12);
         tangents = mikk(&m);
@@ -1717,32 +1720,40 @@ START_TEST(space_kernels_match_scalar)
         tangents = hostile_frames(&m, 7, &rng);
     }
     t = texel_map(&m, N, N);
-    for (pf = 0; pf < 3; pf++)
-        for (f = 0; f < (int)(sizeof formats / sizeof formats[0]); f++)
-            for (green = 0; green < 2; green++)
-                for (sf = 0; sf < (int)(sizeof sources / sizeof sources[0]); sf++) {
-                    tbn_surface s = make_surface(&m, tangents, _i == 0, (tbn_pixel_frame)pf);
-                    tbn_image obj = image_new(N, N, sources[sf]), want = image_new(N, N, formats[f]);
-                    tbn_image got = image_new(N, N, formats[f]);
-                    size_t bytes = (size_t)N * N * format_bytes(formats[f]);
-                    object_fill(&obj, &rng);
-                    ASSERT_STATUS(tbni_space_map_at(TBNI_LEVEL_SCALAR, true, &s, t, &obj, (tbn_green)green, &want, 0, N),
-                                  TBN_OK);
-                    for (level = 1; level <= (int)TBNI_LEVEL_BEST; level++) {
-                        if ((int)tbni_level_have((tbni_level)level) != level)
-                            continue;
-                        memset(got.pixels, 0, bytes);
-                        ASSERT_STATUS(tbni_space_map_at((tbni_level)level, true, &s, t, &obj, (tbn_green)green, &got, 0,
-                                                        N),
+    for (way = 0; way < 2; way++) {
+        bool to_tangent = way == 0;
+        const tbn_format *sources = to_tangent ? object_formats : normal_formats;
+        const tbn_format *formats = to_tangent ? normal_formats : object_formats;
+        int source_count = to_tangent ? OBJECTS : NORMALS, format_count = to_tangent ? NORMALS : OBJECTS;
+        for (pf = 0; pf < 3; pf++)
+            for (f = 0; f < format_count; f++)
+                for (green = 0; green < 2; green++)
+                    for (sf = 0; sf < source_count; sf++) {
+                        tbn_surface s = make_surface(&m, tangents, _i == 0, (tbn_pixel_frame)pf);
+                        tbn_image in = image_new(N, N, sources[sf]), want = image_new(N, N, formats[f]);
+                        tbn_image got = image_new(N, N, formats[f]);
+                        size_t bytes = (size_t)N * N * format_bytes(formats[f]);
+                        source_fill(&in, &rng);
+                        ASSERT_STATUS(tbni_space_map_at(TBNI_LEVEL_SCALAR, to_tangent, &s, t, &in, (tbn_green)green,
+                                                        &want, 0, N),
                                       TBN_OK);
-                        ck_assert_msg(memcmp(got.pixels, want.pixels, bytes) == 0,
-                                      "frame %d, format %d, green %d, source %d, level %s", pf, (int)formats[f], green,
-                                      (int)sources[sf], tbni_level_name((tbni_level)level));
+                        for (level = 1; level <= (int)TBNI_LEVEL_BEST; level++) {
+                            if ((int)tbni_level_have((tbni_level)level) != level)
+                                continue;
+                            memset(got.pixels, 0, bytes);
+                            ASSERT_STATUS(tbni_space_map_at((tbni_level)level, to_tangent, &s, t, &in,
+                                                            (tbn_green)green, &got, 0, N),
+                                          TBN_OK);
+                            ck_assert_msg(memcmp(got.pixels, want.pixels, bytes) == 0,
+                                          "to %s, frame %d, format %d, green %d, source %d, level %s",
+                                          to_tangent ? "tangent" : "object", pf, (int)formats[f], green,
+                                          (int)sources[sf], tbni_level_name((tbni_level)level));
+                        }
+                        free(in.pixels);
+                        free(want.pixels);
+                        free(got.pixels);
                     }
-                    free(obj.pixels);
-                    free(want.pixels);
-                    free(got.pixels);
-                }
+    }
     free(t);
     free(tangents);
     mesh_free(&m);
