@@ -540,7 +540,7 @@ static void mikk_block(const space_job *job, const tbn_texel *row, const unsigne
     }
 }
 
-static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint32_t row_end)
+static void run(const space_job *job, uint32_t row_begin, uint32_t row_end)
 {
     tbni_corners corners;
     uint32_t last = TBN_NO_TRIANGLE;
@@ -573,7 +573,7 @@ static void run(const space_job *job, bool to_tangent, uint32_t row_begin, uint3
             }
             for (i = 0; i < n; i++)
                 tbni_read_texel(src + col[i] * job->src_bytes, job->src_format, v[i]);
-            if (to_tangent) {
+            if (job->to_tangent) {
                 /* The solved direction, normalised; +Z for a non-finite texel or a
                  * zero direction. */
                 for (i = 0; i < n; i++) {
@@ -637,7 +637,7 @@ tbn_status tbni_space_map_at(tbni_level level, bool to_tangent, const tbn_surfac
         return status;
     job.to_tangent = to_tangent;
     job.kernel = job.surface.pixel_frame == TBN_PIXEL_MIKK ? space_kernel_at(level, to_tangent) : NULL;
-    run(&job, to_tangent, row_begin, row_end);
+    run(&job, row_begin, row_end);
     return TBN_OK;
 }
 

@@ -75,8 +75,9 @@ KFN_LOOP vd k_row(const tbni_space_lanes *in, int first, int last, vd slot, int 
 }
 
 /* A block runs in four stages, each a loop over the whole block: the frame
- * rows, their cofactors with the invertibility test, the solve, and the
- * normalisation. A stage's vectors do not depend on one another, so the
+ * rows; their cofactors with the invertibility test (to tangent space) or
+ * the bitangent rows with it (to object space); the solve or x T + y B +
+ * z N; and the normalisation. A stage's vectors do not depend on one another, so the
  * processor overlaps their long chains (roundings to float, products of
  * products, the roots and divisions), which one chain per vector from the
  * corners to the texel would leave waiting. The stages hand on through
@@ -128,7 +129,7 @@ KFN_LOOP void k_frame_rows(const tbni_space_lanes *in, size_t i, k_rows *rows)
  * bitangent before w and rounding, and the solve's second cofactor row),
  * B x N (its first) and the determinant T . (B x N), with
  * frame_invertible's verdict in dirs->good. */
-KFN void k_frame(const k_rows *rows, size_t i, vd b[3], vd nt[3], vd bn[3], vd *det, k_dirs *dirs)
+KFN_LOOP void k_frame(const k_rows *rows, size_t i, vd b[3], vd nt[3], vd bn[3], vd *det, k_dirs *dirs)
 {
     vd nx = ROW(n[0]), ny = ROW(n[1]), nz = ROW(n[2]), tx = ROW(t[0]), ty = ROW(t[1]), tz = ROW(t[2]);
     vd wr = ROW(t[3]);
@@ -232,7 +233,6 @@ KFN void k_decode8(const tbni_space_lanes *in, size_t i, vf *x, vf *y, vf *z)
     *y = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 8), byte)), scale), one);
     *z = F_SUB(F_MUL(I_CVT(I_AND(I_SRLI(t, 16), byte)), scale), one);
 }
-#undef COF
 
 /* Lanes i .. i + DL - 1 of dirs normalised as tbni_normalize_fast_d does. */
 KFN_LOOP void k_normalize(const k_dirs *dirs, size_t i, vd *x, vd *y, vd *z)

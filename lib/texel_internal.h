@@ -183,9 +183,10 @@ _Static_assert(TBNI_SPACE_BLOCK <= 32, "a block's redo lanes are the bits of a u
 /* A block's texels for the MikkTSpace-frame kernels, one array entry each:
  * the barycentrics b1 and b2, the slot holding the corner values of the
  * texel's triangle (as a float; slots never decrease along a block), and
- * the object-space vector: with packed, an 8-bit RGB texel, red in the low
- * byte, which the kernel decodes as tbni_read_texel does; otherwise v,
- * finite. Then the slots' corner values, and the green factor: the output's
+ * the source texel's vector (object space on the way to tangent space,
+ * tangent space on the way back): with packed, an 8-bit RGB texel, red in
+ * the low byte, which the kernel decodes as tbni_read_texel does; otherwise
+ * v, finite. Then the slots' corner values, and the green factor: the output's
  * y is multiplied by it on the way to tangent space, the texel's y on the
  * way to object space. */
 typedef struct tbni_space_lanes {

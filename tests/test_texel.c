@@ -1668,13 +1668,9 @@ START_TEST(no_nan_for_finite_input)
 }
 END_TEST
 
-/* Every level's kernels write the scalar reference's bytes, both ways,
- * through the MikkTSpace frame and the others, on the test meshes and on
- * hostile frames (zero, parallel and huge normals and tangents) with NaN,
- * infinite, zero and huge texels, in every format. */
-/* A source map for the kernel comparisons: RGB32F random vectors
- * with zero, huge and non-finite ones among them; 8-bit maps every code,
- * the alpha byte (which is not read) too. */
+/* A source map for the kernel comparisons: RGB32F random vectors with zero,
+ * huge and non-finite ones among them; the other formats random bytes, the
+ * alpha channel (which is not read) too. */
 static void source_fill(tbn_image *obj, uint64_t *rng)
 {
     size_t i, count = (size_t)obj->width * obj->height;
@@ -1698,13 +1694,23 @@ static void source_fill(tbn_image *obj, uint64_t *rng)
     ((float *)obj->pixels)[3 * 9 + 2] = INFINITY;
 }
 
+/* Every level's kernels write the scalar reference's bytes, both ways,
+ * through the MikkTSpace frame and the others, on the test meshes and on
+ * hostile frames (zero, parallel and huge normals and tangents) with NaN,
+ * infinite, zero and huge texels, from and to every format. A change of a
+ * double rounding before the narrowing to float (the order of a sum, a
+ * fused product) almost never shows in these bytes: the kernels' order of
+ * operations is the reference's by reading, and these compare what the
+ * reader cannot. */
 START_TEST(space_kernels_match_scalar)
 {
     enum { N = 61 };
     /* The kernels decode 8-bit RGB sources themselves, the others arrive
      * decoded. */
-    static const tbn_format object_formats[] = { TBN_FORMAT_RGB32F, TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8 };
-    static const tbn_format normal_formats[] = { TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8, TBN_FORMAT_RG16,
+    static const tbn_format object_formats[] = { TBN_FORMAT_RGB32F, TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8,
+                                                 TBN_FORMAT_RGB16, TBN_FORMAT_RGBA16 };
+    static const tbn_format normal_formats[] = { TBN_FORMAT_RGBA8, TBN_FORMAT_RGB8, TBN_FORMAT_RG8,
+                                                 TBN_FORMAT_RG16, TBN_FORMAT_RGB16, TBN_FORMAT_RGBA16,
                                                  TBN_FORMAT_RGB32F };
     enum { OBJECTS = sizeof object_formats / sizeof object_formats[0],
            NORMALS = sizeof normal_formats / sizeof normal_formats[0] };
