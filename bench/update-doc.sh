@@ -9,7 +9,9 @@ doc=$2
 grep -q '^<!-- bench:begin -->$' "$doc" && grep -q '^<!-- bench:end -->$' "$doc" ||
     { echo "update-doc.sh: $doc has no bench:begin/bench:end markers" >&2; exit 1; }
 tmp="$doc.tmp.$$"
-awk -v out="$out" -v date="$(date -u '+%Y-%m-%d %H:%M UTC')" '
+# Dated by when the run finished writing its output, not by now.
+when=$(date -u -r "$out" '+%Y-%m-%d %H:%M UTC' 2>/dev/null || date -u '+%Y-%m-%d %H:%M UTC')
+awk -v out="$out" -v date="$when" '
     /^<!-- bench:begin -->$/ {
         print; print ""; print "Measured " date " by `make bench`:"; print ""; print "```"
         while ((getline line < out) > 0) print line

@@ -274,68 +274,80 @@ KFN uint32_t k_redo(const k_dirs *dirs, size_t count)
     return ~(uint32_t)dirs->good & (uint32_t)(((uint64_t)1 << count) - 1u);
 }
 
-KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out)
+/* The W texels of lanes i .. i + W - 1 as doubles, lo and hi halves, with
+ * y times green if times_green. */
+KFN_LOOP void k_texels(const tbni_space_lanes *in, size_t i, bool times_green, vd lo[3], vd hi[3])
+{
+    int k;
+    if (in->packed) {
+        vf v[3];
+        k_decode8(in, i, &v[0], &v[1], &v[2]);
+        if (times_green)
+            v[1] = F_MUL(v[1], F_SET1(in->green));
+        for (k = 0; k < 3; k++) {
+            lo[k] = F_TO_D_LO(v[k]);
+            hi[k] = F_TO_D_HI(v[k]);
+        }
+        return;
+    }
+    for (k = 0; k < 3; k++) {
+        lo[k] = D_LOADU(in->v[k] + i);
+        hi[k] = D_LOADU(in->v[k] + i + DL);
+    }
+    if (times_green) {
+        lo[1] = D_MUL(lo[1], D_SET1((double)in->green));
+        hi[1] = D_MUL(hi[1], D_SET1((double)in->green));
+    }
+}
+
+/* Both kernels: to tangent space through the cofactors, to object space
+ * through the bitangent rows. The green factor multiplies the solved
+ * direction's y on the way to tangent space, and the texel's y on the way
+ * back, before the sum, as object_direction takes it: a product by +-1,
+ * exact in float and in double alike. */
+KFN_LOOP uint32_t k_convert(const tbni_space_lanes *in, size_t count, tbni_space_out *out, bool to_tangent)
 {
     k_dirs dirs;
     k_rows rows;
     k_cofactors cof;
+    k_bitangents bt;
     /* Whole loop steps: lanes past them stay out of dirs.good, so that the
      * caller redoes them. */
     size_t steps = count - count % W, i;
     dirs.good = 0;
     for (i = 0; i < steps; i += DL)
         k_frame_rows(in, i, &rows);
-    for (i = 0; i < steps; i += DL)
-        k_frame_cofactors(&rows, i, &cof, &dirs);
+    for (i = 0; i < steps; i += DL) {
+        if (to_tangent)
+            k_frame_cofactors(&rows, i, &cof, &dirs);
+        else
+            k_frame_bitangents(&rows, i, &bt, &dirs);
+    }
     for (i = 0; i < steps; i += W) {
-        if (in->packed) {
-            vf x, y, z;
-            k_decode8(in, i, &x, &y, &z);
-            k_solve(&cof, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &dirs);
-            k_solve(&cof, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &dirs);
+        vd lo[3], hi[3];
+        k_texels(in, i, !to_tangent, lo, hi);
+        if (to_tangent) {
+            k_solve(&cof, i, lo[0], lo[1], lo[2], &dirs);
+            k_solve(&cof, i + DL, hi[0], hi[1], hi[2], &dirs);
         } else {
-            k_solve(&cof, i, D_LOADU(in->v[0] + i), D_LOADU(in->v[1] + i), D_LOADU(in->v[2] + i), &dirs);
-            k_solve(&cof, i + DL, D_LOADU(in->v[0] + i + DL), D_LOADU(in->v[1] + i + DL),
-                    D_LOADU(in->v[2] + i + DL), &dirs);
+            k_combine(&rows, &bt, i, lo[0], lo[1], lo[2], &dirs);
+            k_combine(&rows, &bt, i + DL, hi[0], hi[1], hi[2], &dirs);
         }
     }
     for (i = 0; i < steps; i += W)
-        k_finish(&dirs, i, in->green, out);
+        k_finish(&dirs, i, to_tangent ? in->green : 1.0f, out);
     return k_redo(&dirs, count);
+}
+
+KFN_EXPORT uint32_t KNAME(tbni_space_mikk_kernel)(const tbni_space_lanes *in, size_t count, tbni_space_out *out)
+{
+    return k_convert(in, count, out, true);
 }
 
 KFN_EXPORT uint32_t KNAME(tbni_space_mikk_object_kernel)(const tbni_space_lanes *in, size_t count,
                                                          tbni_space_out *out)
 {
-    k_dirs dirs;
-    k_rows rows;
-    k_bitangents bt;
-    size_t steps = count - count % W, i;
-    dirs.good = 0;
-    for (i = 0; i < steps; i += DL)
-        k_frame_rows(in, i, &rows);
-    for (i = 0; i < steps; i += DL)
-        k_frame_bitangents(&rows, i, &bt, &dirs);
-    for (i = 0; i < steps; i += W) {
-        /* The texel's y times green first, as object_direction takes it:
-         * a product by +-1, exact in float and in double alike. */
-        if (in->packed) {
-            vf x, y, z;
-            k_decode8(in, i, &x, &y, &z);
-            y = F_MUL(y, F_SET1(in->green));
-            k_combine(&rows, &bt, i, F_TO_D_LO(x), F_TO_D_LO(y), F_TO_D_LO(z), &dirs);
-            k_combine(&rows, &bt, i + DL, F_TO_D_HI(x), F_TO_D_HI(y), F_TO_D_HI(z), &dirs);
-        } else {
-            vd green = D_SET1((double)in->green);
-            k_combine(&rows, &bt, i, D_LOADU(in->v[0] + i), D_MUL(D_LOADU(in->v[1] + i), green),
-                      D_LOADU(in->v[2] + i), &dirs);
-            k_combine(&rows, &bt, i + DL, D_LOADU(in->v[0] + i + DL), D_MUL(D_LOADU(in->v[1] + i + DL), green),
-                      D_LOADU(in->v[2] + i + DL), &dirs);
-        }
-    }
-    for (i = 0; i < steps; i += W)
-        k_finish(&dirs, i, 1.0f, out);
-    return k_redo(&dirs, count);
+    return k_convert(in, count, out, false);
 }
 
 #undef DL
