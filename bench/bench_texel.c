@@ -275,6 +275,13 @@ void bench_texel(bench_ctx *ctx)
         bench_run(ctx, &row, run_to_object, &c);
         bench_check(ctx, object[4 * (count / 2) + 3] == 255 && object[4 * (count - 1) + 3] == 255,
                     "texel/tangent-to-object: covered texels written");
+        c.threads = 2;
+        row.candidate = "libtbn 2 threads";
+        memset(object, 0, count * 4);
+        bench_run(ctx, &row, run_to_object, &c);
+        bench_check(ctx, object[4 * (count / 2) + 3] == 255 && object[4 * (count - 1) + 3] == 255,
+                    "texel/tangent-to-object: both halves written on two threads");
+        c.threads = 1;
         row.candidate = "libtbn-scalar";
         bench_run(ctx, &row, run_to_object_scalar, &c);
     }
