@@ -266,21 +266,18 @@ void bench_texel(bench_ctx *ctx)
     }
     if (want_back) {
         /* Back from the tangent-space map just made. */
-        unsigned char *object = (unsigned char *)c.object.pixels;
+        int threads;
         row.group = "texel/tangent-to-object";
         bench_memcpy(ctx, row.group, label, (double)count, "texel", count * (4 + 4 + sizeof(tbn_texel)));
-        c.threads = 1;
-        row.candidate = "libtbn";
-        memset(object, 0, count * 4);
-        bench_run(ctx, &row, run_to_object, &c);
-        bench_check(ctx, object[4 * (count / 2) + 3] == 255 && object[4 * (count - 1) + 3] == 255,
-                    "texel/tangent-to-object: covered texels written");
-        c.threads = 2;
-        row.candidate = "libtbn 2 threads";
-        memset(object, 0, count * 4);
-        bench_run(ctx, &row, run_to_object, &c);
-        bench_check(ctx, object[4 * (count / 2) + 3] == 255 && object[4 * (count - 1) + 3] == 255,
-                    "texel/tangent-to-object: both halves written on two threads");
+        for (threads = 1; threads <= 2; threads++) {
+            unsigned char *object = (unsigned char *)c.object.pixels;
+            c.threads = threads;
+            row.candidate = threads == 1 ? "libtbn" : "libtbn 2 threads";
+            memset(object, 0, count * 4);
+            bench_run(ctx, &row, run_to_object, &c);
+            bench_check(ctx, object[4 * (count / 2) + 3] == 255 && object[4 * (count - 1) + 3] == 255,
+                        "texel/tangent-to-object: covered texels written in both halves");
+        }
         c.threads = 1;
         row.candidate = "libtbn-scalar";
         bench_run(ctx, &row, run_to_object_scalar, &c);
