@@ -1,9 +1,10 @@
 /* Texel maps and normal-map spaces: tbn_texel_map over a UV layout of about
  * 100k triangles (a grid with jittered inner vertices, so edges run at every
  * slope), and an RGBA8 object-space map taken to tangent space through
- * MikkTSpace frames, each beside a memcpy of the bytes it reads and writes.
- * On one thread, and on two through the rows forms, each thread taking half
- * the rows (the layout covers the map evenly). */
+ * MikkTSpace frames and back, each beside a memcpy of the bytes it reads and
+ * writes. On one thread, and on two through the rows forms, each thread
+ * taking half the rows (the layout covers the map evenly); the way back also
+ * on the library's scalar path. */
 #include "bench.h"
 
 #include <math.h>
@@ -266,21 +267,20 @@ void bench_texel(bench_ctx *ctx)
     }
     if (want_back) {
         /* Back from the tangent-space map just made. */
-        int threads;
+        static const char *const candidates[] = { "libtbn", "libtbn 2 threads", "libtbn-scalar" };
+        unsigned char *object = (unsigned char *)c.object.pixels;
+        int k;
         row.group = "texel/tangent-to-object";
         bench_memcpy(ctx, row.group, label, (double)count, "texel", count * (4 + 4 + sizeof(tbn_texel)));
-        for (threads = 1; threads <= 2; threads++) {
-            unsigned char *object = (unsigned char *)c.object.pixels;
-            c.threads = threads;
-            row.candidate = threads == 1 ? "libtbn" : "libtbn 2 threads";
+        for (k = 0; k < 3; k++) {
+            c.threads = k == 1 ? 2 : 1;
+            row.candidate = candidates[k];
             memset(object, 0, count * 4);
-            bench_run(ctx, &row, run_to_object, &c);
+            bench_run(ctx, &row, k == 2 ? run_to_object_scalar : run_to_object, &c);
             bench_check(ctx, object[4 * (count / 2) + 3] == 255 && object[4 * (count - 1) + 3] == 255,
                         "texel/tangent-to-object: covered texels written in both halves");
         }
         c.threads = 1;
-        row.candidate = "libtbn-scalar";
-        bench_run(ctx, &row, run_to_object_scalar, &c);
     }
     if (want_space || want_back) {
         bench_free(c.object.pixels);

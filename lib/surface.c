@@ -3,8 +3,8 @@
  * between object space and tangent space through that surface's frames.
  *
  * - The MikkTSpace pixel frame is the one of Morten Mikkelsen's reference
- *   implementation (mikktspace.h, "the bitangent is computed in the pixel
- *   shader and nothing is normalised"); baking for it and shading with it are
+ *   implementation ("the bitangent is computed in the pixel shader and
+ *   nothing is normalised"); baking for it and shading with it are
  *   exact inverses only when the baker inverts the unnormalised frame itself,
  *   which is why the conversions solve the 3x3 system instead of applying the
  *   transpose.
@@ -297,7 +297,7 @@ static void object_direction(const float frame[9], double green, double v[3], do
 }
 
 /* The normalised d narrowed (ok) or, where d could not be normalised, the
- * frame's N. */
+ * frame's N (+Z where that cannot be normalised either). */
 static void object_narrow(bool ok, double d[3], const float frame[9], float out[3])
 {
     if (ok) {
@@ -595,8 +595,9 @@ static void run(const space_job *job, uint32_t row_begin, uint32_t row_end)
                     out[i][1] *= (float)job->green;
                 }
             } else {
-                /* x T + y B + z N normalised; where that vector is zero,
-                 * the frame's N; +Z for a non-finite texel. */
+                /* x T + y B + z N normalised, a non-finite or zero texel
+                 * read as +Z; where the sum cannot be normalised, the
+                 * frame's N (or +Z). */
                 for (i = 0; i < n; i++) {
                     object_direction(frame[i], job->green, v[i], d[i]);
                     ok[i] = true;

@@ -301,8 +301,8 @@ KFN_LOOP void k_texels(const tbni_space_lanes *in, size_t i, bool times_green, v
 }
 
 /* Both kernels: to tangent space through the cofactors, to object space
- * through the bitangent rows. The green factor multiplies the solved
- * direction's y on the way to tangent space, and the texel's y on the way
+ * through the bitangent rows. The green factor multiplies the narrowed
+ * result's y on the way to tangent space, and the texel's y on the way
  * back, before the sum, as object_direction takes it: a product by +-1,
  * exact in float and in double alike. */
 KFN_LOOP uint32_t k_convert(const tbni_space_lanes *in, size_t count, tbni_space_out *out, bool to_tangent)

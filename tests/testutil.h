@@ -4,6 +4,7 @@
 
 #include <check.h>
 #include <math.h>
+#include <stdbool.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -107,6 +108,16 @@ static inline float test_hostile_float(uint64_t *rng, int emin, int emax)
     }
     memcpy(&f, &u, sizeof f);
     return f;
+}
+
+/* Whether the tests run under an emulator whose floating point is not the
+ * machine's: TBN_TEST_EMULATED_FP set in the environment, as CI's valgrind
+ * pass sets it (valgrind 3.19's 256-bit double multiplies and adds lose the
+ * sign of a zero product). The tests that hash exact output bits against
+ * those of native builds then run for their memory checks alone. */
+static inline bool test_fp_emulated(void)
+{
+    return getenv("TBN_TEST_EMULATED_FP") != NULL;
 }
 
 /* h (TEST_HASH_START to begin) extended by FNV-1a over `words` 32-bit words
