@@ -112,8 +112,8 @@ static inline float test_hostile_float(uint64_t *rng, int emin, int emax)
 
 /* Whether the tests run under an emulator whose floating point is not the
  * machine's: TBN_TEST_EMULATED_FP set in the environment, as CI's valgrind
- * pass sets it (valgrind 3.19's 256-bit double multiplies and adds lose the
- * sign of a zero product). The tests that hash exact output bits against
+ * pass sets it (valgrind 3.19's double fused multiply-adds give +0 where the
+ * result is -0, which the AVX2 kernels' exact multiply-adds can meet). The tests that hash exact output bits against
  * those of native builds then run for their memory checks alone. */
 static inline bool test_fp_emulated(void)
 {
