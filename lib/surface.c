@@ -614,6 +614,7 @@ static void run(const space_job *job, uint32_t row_begin, uint32_t row_end)
 
 static space_kernel_fn space_kernel_at(tbni_level level, bool to_tangent)
 {
+    (void)to_tangent; /* unused in a build without kernels */
     switch (tbni_level_have(level)) {
 #if defined(TBNI_AVX512)
     case TBNI_LEVEL_AVX512: return to_tangent ? tbni_space_mikk_kernel_avx512 : tbni_space_mikk_object_kernel_avx512;
